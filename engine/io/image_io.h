@@ -1,0 +1,38 @@
+// Image files (PNG colour, PFM depth) and the atomic file write every output of the tools goes
+// through: a crash or a full disk never leaves a half-written file under the final name.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace voxel {
+
+// Writes `bytes` to a temporary file in the same folder, fsyncs it and renames it over `path`.
+// On any failure the temporary file is removed and Error names the path and the reason.
+void writeFileAtomic(const std::filesystem::path& path, const std::string& bytes);
+
+// 8-bit RGBA PNG; rgba holds width * height * 4 bytes, top row first.
+void writePng(const std::filesystem::path& path, int width, int height, const std::vector<uint8_t>& rgba);
+
+// Standard greyscale PFM ("Pf", W H, -1.0 = little endian, rows stored bottom first); values hold
+// width * height floats, top row first (the image's own order). +inf and NaN are kept as they are.
+void writePfm(const std::filesystem::path& path, int width, int height, const std::vector<float>& values);
+
+struct FloatImage {
+    int width = 0, height = 0;
+    std::vector<float> values; // top row first
+};
+
+struct RgbaImage {
+    int width = 0, height = 0;
+    std::vector<uint8_t> rgba; // top row first, 4 bytes per pixel
+};
+
+// Reads a greyscale PFM file ("Pf"), either endianness; anything else is an Error naming the file.
+FloatImage readPfm(const std::filesystem::path& path);
+
+// Reads a PNG (any channel count, converted to RGBA8).
+RgbaImage readPng(const std::filesystem::path& path);
+
+} // namespace voxel

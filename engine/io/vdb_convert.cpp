@@ -1,0 +1,544 @@
+// Grid to dense volume. When the grid's voxels are the engine's voxels (uniform scale plus translation,
+// same voxel size) the tree's tiles and leaves are copied straight into the volume; otherwise every
+// engine voxel centre is mapped into the grid's index space and sampled. Both run on std::threads over
+// z-slabs of the output, so no two threads ever write the same voxel, then the result is cropped to
+// its solid voxels.
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <type_traits>
+
+#include <openvdb/tools/Interpolation.h>
+#include <tbb/task_arena.h>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "io/vdb_internal.h"
+
+namespace voxel::vdb {
+namespace {
+
+using openvdb::Coord;
+using openvdb::CoordBBox;
+using openvdb::Vec3d;
+
+inline float scalarOf(float v) { return v; }
+inline float scalarOf(double v) { return float(v); }
+inline float scalarOf(int32_t v) { return float(v); }
+inline float scalarOf(int64_t v) { return float(v); }
+inline float scalarOf(bool v) { return v ? 1.0f : 0.0f; }
+template <typename T>
+inline float scalarOf(const openvdb::math::Vec3<T>& v)
+{
+    return float(v.length());
+}
+
+template <typename T>
+constexpr bool kFloatingScalar = std::is_floating_point_v<T>;
+template <typename T>
+constexpr bool kFloatingValue =
+    std::is_floating_point_v<T> ||
+    (openvdb::VecTraits<T>::IsVec && std::is_floating_point_v<typename openvdb::VecTraits<T>::ElementType>);
+
+// Material of a solid voxel from its value (see VdbImportOptions::materialRanges).
+struct MaterialMap {
+    MaterialId base = 1;
+    std::vector<float> keys; // ascending
+    std::vector<MaterialId> materials;
+
+    MaterialId operator()(float value) const
+    {
+        if (keys.empty()) return base;
+        const auto it = std::upper_bound(keys.begin(), keys.end(), value);
+        return it == keys.begin() ? base : materials[size_t(it - keys.begin() - 1)];
+    }
+};
+
+template <VdbSolidRule Rule, typename ValueT>
+struct Classify {
+    float threshold = 0.0f;
+    const MaterialMap* materials = nullptr;
+
+    MaterialId operator()(const ValueT& value, bool active) const
+    {
+        if constexpr (Rule == VdbSolidRule::LevelSet) {
+            const float s = scalarOf(value);
+            return s < 0.0f ? (*materials)(s) : kEmpty;
+        } else if constexpr (Rule == VdbSolidRule::Fog) {
+            const float s = scalarOf(value);
+            return s > threshold ? (*materials)(s) : kEmpty;
+        } else {
+            return active ? (*materials)(scalarOf(value)) : kEmpty;
+        }
+    }
+};
+
+// Runs work(chunk) for every chunk in [0, chunks) on up to `threads` threads. The calling thread takes
+// part and is the only one that reports progress, mapped into [from, to].
+void runChunks(int threads, size_t chunks, const std::function<void(size_t)>& work,
+               const std::function<void(float)>& progress, float from, float to)
+{
+    std::atomic<size_t> next{0}, done{0};
+    std::atomic<bool> failed{false};
+    std::exception_ptr error;
+    std::mutex errorMutex;
+    auto worker = [&](bool reports) {
+        while (!failed.load(std::memory_order_relaxed)) {
+            const size_t chunk = next.fetch_add(1);
+            if (chunk >= chunks) return;
+            try {
+                work(chunk);
+                const size_t finished = done.fetch_add(1) + 1;
+                if (reports && progress) progress(from + (to - from) * float(finished) / float(chunks));
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(errorMutex);
+                if (!error) error = std::current_exception();
+                failed = true;
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    const size_t helpers = std::min<size_t>(size_t(std::max(threads, 1)), chunks) - (chunks ? 1 : 0);
+    for (size_t i = 0; i < helpers; ++i) pool.emplace_back(worker, false);
+    worker(true);
+    for (std::thread& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+}
+
+std::string sizeText(uint64_t bytes)
+{
+    if (bytes >= (uint64_t(1) << 30)) return concat(double(bytes) / double(uint64_t(1) << 30), " GiB");
+    if (bytes >= (uint64_t(1) << 20)) return concat(double(bytes) / double(uint64_t(1) << 20), " MiB");
+    return concat(bytes, " bytes");
+}
+
+void checkDenseSize(const glm::i64vec3& dims, const VdbImportOptions& options, const std::string& what)
+{
+    const uint64_t voxels = uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z);
+    const std::string size = concat(dims.x, "x", dims.y, "x", dims.z, " = ", voxels, " voxels (", sizeText(voxels), ")");
+    if (voxels > options.maxVoxels)
+        throw Error(concat(what, ": the dense volume would need ", size, ", over the limit of ", options.maxVoxels,
+                           " voxels; raise the limit (--max-voxels) or use a larger voxel size"));
+    if (dims.x > kMaxVolumeEdge || dims.y > kMaxVolumeEdge || dims.z > kMaxVolumeEdge || voxels > kMaxVolumeVoxels)
+        throw Error(concat(what, ": the dense volume would need ", size, ", beyond the engine's volume limits (edge ",
+                           kMaxVolumeEdge, ", ", kMaxVolumeVoxels, " voxels)"));
+}
+
+int chunkCountFor(int threads, int64_t extent, int granularity)
+{
+    const int64_t units = (extent + granularity - 1) / granularity;
+    return int(std::clamp<int64_t>(int64_t(threads) * 8, 1, std::max<int64_t>(units, 1)));
+}
+
+// The direct path: output voxel (x,y,z) is grid voxel box.min + (x,y,z).
+template <VdbSolidRule Rule, typename GridT>
+void fillDirect(const GridT& grid, const CoordBBox& box, VoxelVolume& out,
+                const Classify<Rule, typename GridT::ValueType>& classify, const VdbImportOptions& options, int threads)
+{
+    using ValueT = typename GridT::ValueType;
+    using RootT = typename GridT::TreeType::RootNodeType;
+    using Node5 = typename RootT::ChildNodeType;
+    using Node4 = typename Node5::ChildNodeType;
+    using LeafT = typename Node4::ChildNodeType;
+    static_assert(LeafT::DIM == 8, "the direct copy assumes 8^3 leaves");
+
+    const RootT& root = grid.tree().root();
+    const MaterialId background = classify(root.background(), false);
+    std::vector<MaterialId>& data = out.data();
+    if (background != kEmpty) std::fill(data.begin(), data.end(), background);
+
+    // Tiles at every level whose material differs from the background, and the leaves, both limited to
+    // the box. Together with the background they cover every voxel once.
+    struct Tile {
+        CoordBBox box;
+        MaterialId material;
+    };
+    std::vector<Tile> tiles;
+    std::vector<const LeafT*> leaves;
+    auto addTile = [&](const Coord& origin, int dim, const ValueT& value, bool active) {
+        CoordBBox tileBox(origin, origin.offsetBy(dim - 1));
+        tileBox.intersect(box);
+        if (tileBox.empty()) return;
+        const MaterialId material = classify(value, active);
+        if (material != background) tiles.push_back({tileBox, material});
+    };
+    for (auto it = root.cbeginValueAll(); it; ++it) addTile(it.getCoord(), int(Node5::DIM), *it, it.isValueOn());
+    for (auto c5 = root.cbeginChildOn(); c5; ++c5) {
+        const Node5& n5 = *c5;
+        if (!box.hasOverlap(n5.getNodeBoundingBox())) continue;
+        for (auto t = n5.cbeginValueAll(); t; ++t) addTile(t.getCoord(), int(Node4::DIM), *t, t.isValueOn());
+        for (auto c4 = n5.cbeginChildOn(); c4; ++c4) {
+            const Node4& n4 = *c4;
+            if (!box.hasOverlap(n4.getNodeBoundingBox())) continue;
+            for (auto t = n4.cbeginValueAll(); t; ++t) addTile(t.getCoord(), int(LeafT::DIM), *t, t.isValueOn());
+            for (auto leaf = n4.cbeginChildOn(); leaf; ++leaf)
+                if (box.hasOverlap(leaf->getNodeBoundingBox())) leaves.push_back(&*leaf);
+        }
+    }
+
+    // Z-slabs whose bounds are multiples of the leaf size, so that each leaf belongs to one slab.
+    const int z0 = box.min().z() & ~7;
+    const int64_t extent = int64_t(box.max().z()) + 1 - z0;
+    const int chunks = chunkCountFor(threads, extent, 8);
+    const int slab = int((extent / 8 + chunks - 1) / chunks) * 8;
+    const int numChunks = int((extent + slab - 1) / slab);
+    std::vector<std::vector<const LeafT*>> leavesPerChunk;
+    leavesPerChunk.resize(size_t(numChunks));
+    for (const LeafT* leaf : leaves) leavesPerChunk[size_t((leaf->origin().z() - z0) / slab)].push_back(leaf);
+
+    const Coord lo = box.min();
+    const size_t sx = size_t(out.size().x), sxy = size_t(out.size().x) * size_t(out.size().y);
+    auto at = [&](int x, int y, int z) { return size_t(x - lo.x()) + sx * size_t(y - lo.y()) + sxy * size_t(z - lo.z()); };
+
+    runChunks(threads, size_t(numChunks), [&](size_t chunk) {
+        const int zBegin = std::max(z0 + int(chunk) * slab, lo.z());
+        const int zEnd = std::min(z0 + int(chunk + 1) * slab - 1, box.max().z());
+        for (const Tile& tile : tiles) {
+            const int ta = std::max(tile.box.min().z(), zBegin), tb = std::min(tile.box.max().z(), zEnd);
+            const size_t width = size_t(tile.box.max().x() - tile.box.min().x() + 1);
+            for (int z = ta; z <= tb; ++z)
+                for (int y = tile.box.min().y(); y <= tile.box.max().y(); ++y)
+                    std::memset(&data[at(tile.box.min().x(), y, z)], tile.material, width);
+        }
+        for (const LeafT* leaf : leavesPerChunk[chunk]) {
+            const Coord o = leaf->origin();
+            const int xa = std::max(o.x(), lo.x()), xb = std::min(o.x() + 7, box.max().x());
+            const int ya = std::max(o.y(), lo.y()), yb = std::min(o.y() + 7, box.max().y());
+            const int za = std::max(o.z(), zBegin), zb = std::min(o.z() + 7, zEnd);
+            const auto& mask = leaf->getValueMask();
+            for (int z = za; z <= zb; ++z) {
+                for (int y = ya; y <= yb; ++y) {
+                    MaterialId* row = &data[at(xa, y, z)];
+                    const openvdb::Index base = openvdb::Index(((y - o.y()) << 3) | (z - o.z()));
+                    if constexpr (std::is_same_v<ValueT, bool>) {
+                        for (int x = xa; x <= xb; ++x) {
+                            const openvdb::Index offset = (openvdb::Index(x - o.x()) << 6) | base;
+                            row[x - xa] = classify(leaf->getValue(offset), mask.isOn(offset));
+                        }
+                    } else {
+                        const ValueT* values = leaf->buffer().data();
+                        for (int x = xa; x <= xb; ++x) {
+                            const openvdb::Index offset = (openvdb::Index(x - o.x()) << 6) | base;
+                            row[x - xa] = classify(values[offset], mask.isOn(offset));
+                        }
+                    }
+                }
+            }
+        }
+    }, options.progress, 0.3f, 0.85f);
+}
+
+// Where resampled voxels lie: voxel n of the lattice has its centre at origin + spacing * n (world).
+struct Lattice {
+    Vec3d origin;
+    double spacing = 1.0;
+    glm::i64vec3 first{0}; // lattice index of output voxel (0,0,0)
+};
+
+template <VdbSolidRule Rule, typename GridT>
+void fillResampled(const GridT& grid, const Lattice& lattice, VoxelVolume& out,
+                   const Classify<Rule, typename GridT::ValueType>& classify, const VdbImportOptions& options,
+                   int threads)
+{
+    using ValueT = typename GridT::ValueType;
+    const openvdb::math::Transform& xf = grid.constTransform();
+    const glm::ivec3 size = out.size();
+    auto worldOf = [&](int64_t x, int64_t y, int64_t z) {
+        return lattice.origin + lattice.spacing * Vec3d(double(lattice.first.x + x), double(lattice.first.y + y),
+                                                        double(lattice.first.z + z));
+    };
+    // For linear maps the index-space position is affine in the output index: step instead of mapping.
+    const bool linear = xf.isLinear();
+    const Vec3d p0 = xf.worldToIndex(worldOf(0, 0, 0));
+    const Vec3d dx = xf.worldToIndex(worldOf(1, 0, 0)) - p0;
+    const Vec3d dy = xf.worldToIndex(worldOf(0, 1, 0)) - p0;
+    const Vec3d dz = xf.worldToIndex(worldOf(0, 0, 1)) - p0;
+    std::vector<MaterialId>& data = out.data();
+
+    runChunks(threads, size_t(size.z), [&](size_t zi) {
+        auto accessor = grid.getConstUnsafeAccessor();
+        const int z = int(zi);
+        for (int y = 0; y < size.y; ++y) {
+            MaterialId* row = &data[out.index({0, y, z})];
+            for (int x = 0; x < size.x; ++x) {
+                const Vec3d p = linear ? p0 + dx * double(x) + dy * double(y) + dz * double(z)
+                                       : xf.worldToIndex(worldOf(x, y, z));
+                if constexpr (Rule == VdbSolidRule::Active) {
+                    // Nearest voxel: masks and active states do not interpolate.
+                    const Coord ijk = Coord::round(p);
+                    row[x] = classify(accessor.getValue(ijk), accessor.isValueOn(ijk));
+                } else {
+                    const ValueT value = openvdb::tools::BoxSampler::sample(accessor, p);
+                    row[x] = classify(value, true);
+                }
+            }
+        }
+    }, options.progress, 0.3f, 0.85f);
+}
+
+// Number of non-zero bytes in [p, p + n).
+inline uint64_t countNonZero(const MaterialId* p, size_t n)
+{
+    uint64_t count = 0;
+    size_t i = 0;
+    constexpr uint64_t low7 = 0x7F7F7F7F7F7F7F7FULL;
+    for (; i + 8 <= n; i += 8) {
+        uint64_t w;
+        std::memcpy(&w, p + i, 8);
+        // High bit of each byte of t is set exactly for the zero bytes of w.
+        const uint64_t t = ~(((w & low7) + low7) | w | low7);
+        count += 8 - uint64_t(std::popcount(t));
+    }
+    for (; i < n; ++i) count += p[i] != kEmpty;
+    return count;
+}
+
+struct SolidBounds {
+    uint64_t count = 0;
+    glm::ivec3 min{INT_MAX}, max{INT_MIN};
+};
+
+SolidBounds solidBounds(const VoxelVolume& volume, int threads)
+{
+    const glm::ivec3 size = volume.size();
+    std::vector<SolidBounds> perSlice(size_t(size.z));
+    const MaterialId* data = volume.data().data();
+    runChunks(threads, size_t(size.z), [&](size_t z) {
+        SolidBounds& s = perSlice[z];
+        for (int y = 0; y < size.y; ++y) {
+            const MaterialId* row = data + volume.index({0, y, int(z)});
+            const uint64_t n = countNonZero(row, size_t(size.x));
+            if (n == 0) continue;
+            int first = 0, last = size.x - 1;
+            while (row[first] == kEmpty) ++first;
+            while (row[last] == kEmpty) --last;
+            s.count += n;
+            s.min = glm::min(s.min, glm::ivec3(first, y, int(z)));
+            s.max = glm::max(s.max, glm::ivec3(last, y, int(z)));
+        }
+    }, {}, 0.0f, 0.0f);
+    SolidBounds total;
+    for (const SolidBounds& s : perSlice) {
+        if (s.count == 0) continue;
+        total.count += s.count;
+        total.min = glm::min(total.min, s.min);
+        total.max = glm::max(total.max, s.max);
+    }
+    return total;
+}
+
+VoxelVolume cropVolume(const VoxelVolume& volume, glm::ivec3 min, glm::ivec3 max, int threads)
+{
+    VoxelVolume cropped(max - min + 1);
+    const glm::ivec3 size = cropped.size();
+    runChunks(threads, size_t(size.z), [&](size_t z) {
+        for (int y = 0; y < size.y; ++y)
+            std::memcpy(&cropped.data()[cropped.index({0, y, int(z)})],
+                        &volume.data()[volume.index(min + glm::ivec3(0, y, int(z)))], size_t(size.x));
+    }, {}, 0.0f, 0.0f);
+    return cropped;
+}
+
+// True when index-to-world is world = v * ijk + t with v > 0: then the grid's voxels can be the
+// engine's voxels one to one.
+bool uniformScaleTranslate(const openvdb::math::Transform& xf, double& scale)
+{
+    if (!xf.isLinear()) return false;
+    const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
+    const double v = m(0, 0);
+    if (!(v > 0.0) || !std::isfinite(v)) return false;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (std::abs(m(i, j) - (i == j ? v : 0.0)) > 1e-6 * v) return false;
+    scale = v;
+    return true;
+}
+
+std::string ruleText(VdbSolidRule rule, float threshold)
+{
+    switch (rule) {
+    case VdbSolidRule::LevelSet: return "level set rule (value < 0)";
+    case VdbSolidRule::Fog: return concat("fog rule (value > ", threshold, "); lower the threshold or use the active rule");
+    default: return "active rule";
+    }
+}
+
+template <VdbSolidRule Rule, typename GridT>
+VdbImportResult convertWithRule(const GridT& grid, const VdbImportOptions& options, const std::string& what,
+                                float threshold, int threads)
+{
+    using ValueT = typename GridT::ValueType;
+    MaterialMap materials;
+    materials.base = options.material;
+    std::vector<std::pair<float, MaterialId>> ranges = options.materialRanges;
+    std::sort(ranges.begin(), ranges.end());
+    for (const auto& [key, material] : ranges) {
+        materials.keys.push_back(key);
+        materials.materials.push_back(material);
+    }
+    const Classify<Rule, ValueT> classify{threshold, &materials};
+
+    const CoordBBox active = grid.evalActiveVoxelBoundingBox();
+    if (active.empty()) throw Error(concat(what, ": the grid is empty (no active voxels)"));
+
+    const openvdb::math::Transform& xf = grid.constTransform();
+    const Vec3d gridVoxel = xf.voxelSize();
+    if (!std::isfinite(gridVoxel.x()) || !std::isfinite(gridVoxel.y()) || !std::isfinite(gridVoxel.z()) ||
+        !(gridVoxel.x() > 0.0) || !(gridVoxel.y() > 0.0) || !(gridVoxel.z() > 0.0))
+        throw Error(concat(what, ": the grid's transform has no usable voxel size"));
+    if (xf.isLinear()) {
+        const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
+        const double det = m.getMat3().det();
+        bool finite = true;
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) finite = finite && std::isfinite(m(i, j));
+        if (!finite || !(std::abs(det) > 0.0))
+            throw Error(concat(what, ": the grid's transform is not invertible"));
+    }
+
+    VdbImportResult result;
+    result.rule = Rule;
+    double gridScale = 0.0;
+    const bool uniform = uniformScaleTranslate(xf, gridScale);
+    const double spacing = options.voxelSize > 0.0 ? options.voxelSize : std::min({gridVoxel.x(), gridVoxel.y(), gridVoxel.z()});
+    result.voxelSize = spacing;
+
+    VoxelVolume full;
+    glm::i64vec3 first(0);
+    if (uniform && std::abs(spacing - gridScale) <= 1e-6 * gridScale) {
+        const glm::i64vec3 dims(active.dim().x(), active.dim().y(), active.dim().z());
+        checkDenseSize(dims, options, what);
+        full = VoxelVolume(glm::ivec3(dims));
+        fillDirect<Rule>(grid, active, full, classify, options, threads);
+        first = glm::i64vec3(active.min().x(), active.min().y(), active.min().z());
+    } else {
+        // World bounds of the active voxels' extent (voxel centres sit at integer index coordinates).
+        Vec3d wmin(std::numeric_limits<double>::infinity()), wmax(-std::numeric_limits<double>::infinity());
+        for (int corner = 0; corner < 8; ++corner) {
+            const Vec3d ijk((corner & 1) ? active.max().x() + 0.5 : active.min().x() - 0.5,
+                            (corner & 2) ? active.max().y() + 0.5 : active.min().y() - 0.5,
+                            (corner & 4) ? active.max().z() + 0.5 : active.min().z() - 0.5);
+            const Vec3d w = xf.indexToWorld(ijk);
+            wmin = openvdb::math::minComponent(wmin, w);
+            wmax = openvdb::math::maxComponent(wmax, w);
+        }
+        Lattice lattice;
+        lattice.origin = xf.indexToWorld(Vec3d(0.0));
+        lattice.spacing = spacing;
+        glm::i64vec3 last(0);
+        for (int axis = 0; axis < 3; ++axis) {
+            const double a = std::ceil((wmin[axis] - lattice.origin[axis]) / spacing);
+            const double b = std::floor((wmax[axis] - lattice.origin[axis]) / spacing);
+            if (!std::isfinite(a) || !std::isfinite(b) || std::abs(a) > 1e15 || std::abs(b) > 1e15)
+                throw Error(concat(what, ": the grid's world bounds are not finite"));
+            lattice.first[axis] = int64_t(a);
+            last[axis] = int64_t(b);
+            if (last[axis] < lattice.first[axis])
+                throw Error(concat(what, ": the grid is smaller than one engine voxel of size ", spacing));
+        }
+        const glm::i64vec3 dims = last - lattice.first + int64_t(1);
+        checkDenseSize(dims, options, what);
+        if (glm::any(glm::greaterThan(glm::abs(lattice.first), glm::i64vec3(INT_MAX / 2))))
+            throw Error(concat(what, ": the grid lies too far from the origin for voxels of size ", spacing));
+        full = VoxelVolume(glm::ivec3(dims));
+        fillResampled<Rule>(grid, lattice, full, classify, options, threads);
+        first = lattice.first;
+        result.resampled = true;
+    }
+
+    const SolidBounds bounds = solidBounds(full, threads);
+    if (bounds.count == 0)
+        throw Error(concat(what, ": no voxel is solid under the ", ruleText(Rule, threshold)));
+    if (options.progress) options.progress(0.95f);
+    if (bounds.min == glm::ivec3(0) && bounds.max == full.size() - 1)
+        result.volume = std::move(full);
+    else
+        result.volume = cropVolume(full, bounds.min, bounds.max, threads);
+    result.solidVoxels = bounds.count;
+    result.indexOffset = glm::ivec3(first + glm::i64vec3(bounds.min));
+    const Vec3d corner = Vec3d(result.indexOffset.x, result.indexOffset.y, result.indexOffset.z) - Vec3d(0.5);
+    const Vec3d origin = result.resampled ? xf.indexToWorld(Vec3d(0.0)) + spacing * corner : xf.indexToWorld(corner);
+    result.worldOrigin = glm::dvec3(origin.x(), origin.y(), origin.z());
+    if (options.progress) options.progress(1.0f);
+    return result;
+}
+
+template <typename GridT>
+VdbImportResult convertTyped(const GridT& grid, const VdbImportOptions& options, const std::string& what, int threads)
+{
+    using ValueT = typename GridT::ValueType;
+    constexpr bool isVector = openvdb::VecTraits<ValueT>::IsVec;
+    VdbSolidRule rule = options.rule;
+    float threshold = options.fogThreshold;
+    if (isVector && options.vectorThreshold >= 0.0f) threshold = options.vectorThreshold;
+    if (rule == VdbSolidRule::Auto) {
+        const openvdb::GridClass gridClass = grid.getGridClass();
+        if (kFloatingScalar<ValueT> && gridClass == openvdb::GRID_LEVEL_SET)
+            rule = VdbSolidRule::LevelSet;
+        else if (kFloatingScalar<ValueT> && gridClass == openvdb::GRID_FOG_VOLUME)
+            rule = VdbSolidRule::Fog;
+        else if (kFloatingValue<ValueT> && isVector && options.vectorThreshold >= 0.0f)
+            rule = VdbSolidRule::Fog;
+        else
+            rule = VdbSolidRule::Active;
+    }
+    switch (rule) {
+    case VdbSolidRule::LevelSet:
+        if constexpr (kFloatingScalar<ValueT>)
+            return convertWithRule<VdbSolidRule::LevelSet>(grid, options, what, threshold, threads);
+        break;
+    case VdbSolidRule::Fog:
+        if constexpr (kFloatingValue<ValueT>)
+            return convertWithRule<VdbSolidRule::Fog>(grid, options, what, threshold, threads);
+        break;
+    default:
+        return convertWithRule<VdbSolidRule::Active>(grid, options, what, threshold, threads);
+    }
+    throw Error(concat(what, ": the ", vdbSolidRuleName(rule), " rule does not apply to ", grid.valueType(), " values"));
+}
+
+template <typename... Grids>
+VdbImportResult dispatch(const openvdb::GridBase& grid, const VdbImportOptions& options, const std::string& what,
+                         int threads)
+{
+    std::optional<VdbImportResult> result;
+    const bool matched = ((dynamic_cast<const Grids*>(&grid) != nullptr &&
+                           (result = convertTyped(static_cast<const Grids&>(grid), options, what, threads), true)) ||
+                          ...);
+    if (!matched) throw Error(concat(what, ": ", grid.type(), " grids cannot be imported"));
+    return std::move(*result);
+}
+
+} // namespace
+
+VdbImportResult convertGrid(const openvdb::GridBase& grid, const VdbImportOptions& options, const std::string& what)
+{
+    require(options.material != kEmpty, concat(what, ": the import material must not be 0 (empty)"));
+    for (const auto& [key, material] : options.materialRanges) {
+        require(std::isfinite(key), concat(what, ": material range keys must be finite"));
+        require(material != kEmpty, concat(what, ": material ranges must not map to material 0 (empty)"));
+    }
+    require(std::isfinite(options.voxelSize) && options.voxelSize >= 0.0,
+            concat(what, ": the voxel size must be a positive number (or 0 for the grid's own)"));
+    require(std::isfinite(options.fogThreshold), concat(what, ": the fog threshold must be finite"));
+    require(options.maxVoxels > 0, concat(what, ": the voxel limit must be positive"));
+
+    const int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    // OpenVDB's own parallel algorithms (bounding boxes, counts) run in TBB; keep them to `threads` too.
+    tbb::task_arena arena(threads);
+    return arena.execute([&] {
+        return dispatch<openvdb::FloatGrid, openvdb::DoubleGrid, openvdb::Int32Grid, openvdb::Int64Grid,
+                        openvdb::BoolGrid, openvdb::MaskGrid, openvdb::Vec3SGrid, openvdb::Vec3DGrid,
+                        openvdb::Vec3IGrid>(grid, options, what, threads);
+    });
+}
+
+} // namespace voxel::vdb

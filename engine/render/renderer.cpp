@@ -1,0 +1,129 @@
+// Renderer: pipelines, per-frame parameters and readbacks.
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "shaders/median_comp.h"
+#include "shaders/raycast_comp.h"
+
+namespace voxel {
+
+Renderer::Renderer(gpu::Context& context, int width, int height)
+    : context_(context), width_(width), height_(height), timestamps_(context, 4)
+{
+    require(width > 0 && height > 0 && width <= 16384 && height <= 16384,
+            concat("render: image size ", width, "x", height, " out of range 1..16384"));
+    gpu::ImageDesc colorDesc;
+    colorDesc.extent = {uint32_t(width), uint32_t(height), 1};
+    colorDesc.name = "colour image";
+    color_ = gpu::Image(context, colorDesc);
+    filtered_ = gpu::Image(context, colorDesc);
+    size_t pixels = size_t(width) * size_t(height);
+    depth_ = gpu::Buffer(context, {pixels * sizeof(float)});
+    heat_ = gpu::Buffer(context, {pixels * sizeof(uint32_t)});
+    params_ = gpu::Buffer(context, {sizeof(gpu::RenderParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryUsage::HostVisible, "render params"});
+
+    raycast_ = gpu::ComputePipeline(context, {spirv_raycast,
+                                              {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                               VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                               VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                               VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                              0, "raycast"});
+    median_ = gpu::ComputePipeline(context, {spirv_median, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}, 0, "median"});
+    medianSet_ = gpu::DescriptorSet(context, median_);
+    medianSet_.bind(0, color_).bind(1, filtered_);
+}
+
+gpu::DescriptorSet& Renderer::raycastSetFor(GpuWorld& world)
+{
+    const gpu::Image* volume = &world.current();
+    const gpu::Buffer* counts = &world.octreeCounts();
+    for (auto& bound : sets_)
+        if (bound.volume == volume && bound.counts == counts) return bound.set;
+    BoundSet bound;
+    bound.volume = volume;
+    bound.counts = counts;
+    bound.set = gpu::DescriptorSet(context_, raycast_);
+    bound.set.bind(0, world.current()).bind(1, world.octreeCounts()).bind(2, params_).bind(3, world.palette())
+        .bind(4, color_).bind(5, depth_).bind(6, heat_);
+    sets_.push_back(std::move(bound));
+    return sets_.back().set;
+}
+
+void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const Camera& camera, const RenderSettings& settings)
+{
+    require(settings.width == width_ && settings.height == height_, "render: settings size differs from the renderer's images");
+    CameraBasis basis = cameraBasis(camera);
+    gpu::RenderParams params{};
+    params.cameraPosition = glm::vec4(camera.position, 0.0f);
+    params.cameraForward = glm::vec4(glm::vec3(basis.forward), 0.0f);
+    params.cameraRight = glm::vec4(glm::vec3(basis.right * basis.tanHalfFov * double(width_) / double(height_)), 0.0f);
+    params.cameraUp = glm::vec4(glm::vec3(basis.up * basis.tanHalfFov), 0.0f);
+    params.sunDirection = glm::vec4(glm::normalize(settings.sunDirection), 0.0f);
+    params.skyColor = glm::vec4(0.38f, 0.58f, 0.86f, settings.ambient);
+    int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0);
+    params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
+    params.octree = world.octreeInfo();
+    // The parameters are host-visible and written before the submit; one frame in flight at a time.
+    params_.upload(&params, sizeof(params));
+    settingsMedian_ = settings.medianFilter;
+
+    timestamps_.reset(cmd);
+    timestamps_.write(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
+    raycast_.bind(cmd, raycastSetFor(world).handle());
+    vkCmdDispatch(cmd, uint32_t((width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X), uint32_t((height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y), 1);
+    timestamps_.write(cmd, 1);
+    if (settings.medianFilter) {
+        gpu::computeBarrier(cmd);
+        median_.bind(cmd, medianSet_.handle());
+        vkCmdDispatch(cmd, uint32_t((width_ + 7) / 8), uint32_t((height_ + 7) / 8), 1);
+    }
+    timestamps_.write(cmd, 2);
+    gpu::computeBarrier(cmd);
+}
+
+FrameTimings Renderer::render(GpuWorld& world, const Camera& camera, const RenderSettings& settings)
+{
+    context_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, world, camera, settings); });
+    return lastTimings();
+}
+
+FrameTimings Renderer::lastTimings() const
+{
+    std::vector<double> ms = timestamps_.readMilliseconds(3);
+    FrameTimings t;
+    t.raycastMs = ms[1] - ms[0];
+    t.medianMs = ms[2] - ms[1];
+    t.totalMs = ms[2] - ms[0];
+    return t;
+}
+
+std::vector<uint8_t> Renderer::readColor()
+{
+    std::vector<uint8_t> rgba(size_t(width_) * size_t(height_) * 4);
+    colorImage().download(rgba.data(), rgba.size());
+    return rgba;
+}
+
+std::vector<float> Renderer::readDepth() { return depth_.downloadAll<float>(); }
+std::vector<uint32_t> Renderer::readHeat() { return heat_.downloadAll<uint32_t>(); }
+
+std::vector<uint8_t> heatmapImage(const std::vector<uint32_t>& heat, uint32_t scale)
+{
+    if (scale == 0) scale = std::max<uint32_t>(1, heat.empty() ? 1 : *std::max_element(heat.begin(), heat.end()));
+    std::vector<uint8_t> rgba(heat.size() * 4);
+    for (size_t i = 0; i < heat.size(); ++i) {
+        float x = std::min(1.0f, float(heat[i]) / float(scale)) * 3.0f;
+        float r = std::clamp(x, 0.0f, 1.0f), g = std::clamp(x - 1.0f, 0.0f, 1.0f), b = std::clamp(x - 2.0f, 0.0f, 1.0f);
+        rgba[i * 4 + 0] = uint8_t(r * 255.0f + 0.5f);
+        rgba[i * 4 + 1] = uint8_t(g * 255.0f + 0.5f);
+        rgba[i * 4 + 2] = uint8_t(b * 255.0f + 0.5f);
+        rgba[i * 4 + 3] = 255;
+    }
+    return rgba;
+}
+
+} // namespace voxel

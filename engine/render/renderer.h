@@ -1,0 +1,61 @@
+// The frame's compute passes: raycast (primary, shadow and mirror rays, depth, heat), optional
+// median filter, readbacks. Owns the per-resolution images; the world is passed in.
+#pragma once
+#include <vector>
+
+#include "gpu/resources.h"
+#include "render/camera.h"
+#include "render/gpu_world.h"
+
+namespace voxel {
+
+struct FrameTimings {
+    double raycastMs = 0.0;
+    double medianMs = 0.0;
+    double totalMs = 0.0;
+};
+
+class Renderer {
+public:
+    Renderer(gpu::Context& context, int width, int height);
+
+    int width() const { return width_; }
+    int height() const { return height_; }
+
+    // Records the frame into cmd (timestamps included); the world's current volume is traced.
+    void record(VkCommandBuffer cmd, GpuWorld& world, const Camera& camera, const RenderSettings& settings);
+    // Records, submits and waits; returns GPU timings from timestamps.
+    FrameTimings render(GpuWorld& world, const Camera& camera, const RenderSettings& settings);
+    FrameTimings lastTimings() const;
+
+    std::vector<uint8_t> readColor();  // RGBA8, top row first
+    std::vector<float> readDepth();    // ray distance per pixel, +inf on a miss, top row first
+    std::vector<uint32_t> readHeat();  // traversal iterations per pixel
+
+    gpu::Image& colorImage() { return settingsMedian_ ? filtered_ : color_; }
+
+private:
+    gpu::DescriptorSet& raycastSetFor(GpuWorld& world);
+
+    gpu::Context& context_;
+    int width_, height_;
+    gpu::Image color_, filtered_;
+    gpu::Buffer depth_, heat_, params_;
+    gpu::ComputePipeline raycast_, median_;
+    gpu::DescriptorSet medianSet_;
+    // Descriptor sets per (world, volume image) pair, rebuilt when the world or its current image changes.
+    struct BoundSet {
+        const gpu::Image* volume = nullptr;
+        const gpu::Buffer* counts = nullptr;
+        gpu::DescriptorSet set;
+    };
+    std::vector<BoundSet> sets_;
+    gpu::TimestampQueries timestamps_;
+    bool settingsMedian_ = false;
+};
+
+// Host-side heat map colouring: iterations scaled by `scale` (0: by the image's maximum) through a
+// black-red-yellow-white ramp, as in thesis figure 5.3.
+std::vector<uint8_t> heatmapImage(const std::vector<uint32_t>& heat, uint32_t scale = 0);
+
+} // namespace voxel

@@ -1,0 +1,42 @@
+// One voxel edit (set, fill/carve sphere, box, capsule, paint) with the exact coverage rules of
+// DESIGN.md. The same struct feeds the CPU reference (applyEdit) and the GPU edit passes.
+#pragma once
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "voxel/volume.h"
+
+namespace voxel {
+
+enum class EditOp { SetVoxel, FillSphere, CarveSphere, FillBox, CarveBox, FillCapsule, CarveCapsule, Paint };
+
+struct EditCommand {
+    EditOp op = EditOp::FillBox;
+    glm::ivec3 min{0}, max{0};        // boxes: voxels with min <= (i,j,k) < max
+    glm::vec3 center{0.0f};           // spheres: voxels whose centre (i+.5,j+.5,k+.5) is within radius
+    float radius = 0.0f;              // spheres, capsules, paint (paint covers a sphere)
+    glm::vec3 from{0.0f}, to{0.0f};   // capsules: voxel centres within radius of the segment
+    glm::ivec3 at{0};                 // set
+    MaterialId material = 0;          // fills, set (0 = clear), paint
+};
+
+// Voxels the edit may touch, clipped to [0, volumeSize); empty box (min >= max) if none.
+struct VoxelBox {
+    glm::ivec3 min{0}, max{0};
+    bool empty() const { return min.x >= max.x || min.y >= max.y || min.z >= max.z; }
+};
+VoxelBox editBounds(const EditCommand& edit, glm::ivec3 volumeSize);
+
+// Whether the edit covers voxel p (ignoring volume bounds).
+bool editCovers(const EditCommand& edit, glm::ivec3 p);
+
+// The material voxel p holds after the edit, given what it held before.
+MaterialId editResult(const EditCommand& edit, MaterialId before, glm::ivec3 p);
+
+// CPU reference: applies the edit to the volume, clipped; returns the change in solid voxel count.
+int64_t applyEdit(VoxelVolume& volume, const EditCommand& edit);
+
+const char* editOpName(EditOp op);
+
+} // namespace voxel

@@ -1,0 +1,63 @@
+/* Structs and constants shared by C++ and GLSL. Included by engine/render and engine/edit on the C++
+ * side (namespace voxel::gpu, glm types) and by every shader. Layouts are std140 for uniform blocks and
+ * std430 for storage buffers; only 16-byte vectors are used so both languages agree without padding
+ * rules. tests/gpu_layout_test.cpp checks sizes and offsets against the shader's view.
+ *
+ * Count octree memory layout (one storage buffer of uint32, identical to engine/voxel/count_octree.h):
+ *
+ *   level 0  cells of edge B = 1 << leafShift      dims d0 = ceil(size / B)      at offset 0
+ *   level 1  cells of edge 2B                       dims d1 = ceil(size / 2B)     at offset |d0|
+ *   ...                                             ...
+ *   level L-1 (top) dims (1,1,1)
+ *
+ *   counts[offset_l + x + d_l.x * (y + d_l.y * z)] = number of solid voxels in cell (x,y,z) of level l
+ *
+ * The world volume itself is an r8ui 3D image (x fastest), one material byte per voxel, 0 = empty.
+ */
+#ifndef VOXEL_TYPES_H
+#define VOXEL_TYPES_H
+
+#define VOXEL_MAX_LEVELS 16
+
+#define RENDER_FLAG_OCTREE 1
+#define RENDER_FLAG_SHADOWS 2
+#define RENDER_FLAG_HEATMAP 4
+
+#define RAYCAST_GROUP_X 8
+#define RAYCAST_GROUP_Y 8
+#define OCTREE_BUILD_GROUP 8
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace voxel::gpu {
+using vec4 = glm::vec4;
+using ivec4 = glm::ivec4;
+using uvec4 = glm::uvec4;
+using uint = uint32_t;
+#define VOXEL_ALIGN alignas(16)
+#else
+#define VOXEL_ALIGN
+#endif
+
+struct OctreeInfo {
+    ivec4 volume;                       /* xyz: volume size in voxels, w: level count */
+    ivec4 leaf;                         /* x: leafShift (B = 1 << leafShift), y: total counts */
+    ivec4 levels[VOXEL_MAX_LEVELS];     /* xyz: dims of level l, w: offset of level l in counts[] */
+};
+
+struct RenderParams {
+    vec4 cameraPosition;                /* xyz; w unused */
+    vec4 cameraForward;                 /* unit forward */
+    vec4 cameraRight;                   /* right * tan(fov/2) * width/height */
+    vec4 cameraUp;                      /* up * tan(fov/2) */
+    vec4 sunDirection;                  /* unit vector towards the sun */
+    vec4 skyColor;                      /* rgb zenith colour; w: ambient term */
+    ivec4 image;                        /* x: width, y: height, z: RENDER_FLAG_*, w: reflection bounces */
+    OctreeInfo octree;
+};
+
+#ifdef __cplusplus
+} /* namespace voxel::gpu */
+#endif
+#endif

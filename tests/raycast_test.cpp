@@ -1,0 +1,190 @@
+// GPU raycaster against the double-precision CPU reference and analytic ray-box distances, over
+// random scenes and cameras (outside and inside the volume, axis-aligned and grazing rays).
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "gpu_test_support.h"
+#include "render/cpu_raycaster.h"
+#include "render/gpu_world.h"
+#include "render/renderer.h"
+#include "voxel/count_octree.h"
+
+namespace voxel {
+namespace {
+
+using test::GpuTest;
+
+// Counts pixels whose GPU depth disagrees with the reference (hit vs miss, or distance off by more
+// than a relative 1e-4 plus 1e-3 voxels).
+size_t depthMismatches(const std::vector<float>& gpu, const std::vector<double>& reference)
+{
+    size_t bad = 0;
+    for (size_t i = 0; i < gpu.size(); ++i) {
+        double g = gpu[i], r = reference[i];
+        bool gMiss = std::isinf(g), rMiss = std::isinf(r);
+        if (gMiss != rMiss) {
+            ++bad;
+            continue;
+        }
+        if (!gMiss && std::abs(g - r) > 1e-3 + 1e-4 * r) ++bad;
+    }
+    return bad;
+}
+
+VoxelVolume randomScene(std::mt19937& rng, glm::ivec3 size)
+{
+    VoxelVolume v(size);
+    std::uniform_int_distribution<int> kind(0, 2);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    // A mix of boxes, spheres and scattered single voxels: large empty space plus fine detail.
+    for (int n = 0; n < 12; ++n) {
+        glm::ivec3 lo(int(u(rng) * size.x), int(u(rng) * size.y), int(u(rng) * size.z));
+        glm::ivec3 ext(1 + int(u(rng) * size.x / 3), 1 + int(u(rng) * size.y / 3), 1 + int(u(rng) * size.z / 3));
+        int k = kind(rng);
+        glm::dvec3 c = glm::dvec3(lo) + glm::dvec3(ext) * 0.5;
+        double r = std::min({ext.x, ext.y, ext.z}) * 0.5;
+        for (int z = lo.z; z < std::min(size.z, lo.z + ext.z); ++z)
+            for (int y = lo.y; y < std::min(size.y, lo.y + ext.y); ++y)
+                for (int x = lo.x; x < std::min(size.x, lo.x + ext.x); ++x) {
+                    bool solid = k == 0 || (k == 1 && glm::length(glm::dvec3(x, y, z) + 0.5 - c) <= r) || (k == 2 && u(rng) < 0.02);
+                    if (solid) v.set({x, y, z}, MaterialId(1 + n % 4));
+                }
+    }
+    return v;
+}
+
+struct GpuDepth {
+    std::vector<float> depth;
+    std::vector<uint32_t> heat;
+};
+
+GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, bool octree, int leaf = 8)
+{
+    GpuWorld world(context, {volume.size(), leaf, false});
+    world.upload(volume);
+    Palette palette;
+    world.uploadPalette(palette);
+    Renderer renderer(context, w, h);
+    RenderSettings s;
+    s.width = w;
+    s.height = h;
+    s.useOctree = octree;
+    renderer.render(world, camera, s);
+    return {renderer.readDepth(), renderer.readHeat()};
+}
+
+TEST_F(GpuTest, DepthMatchesCpuReferenceOnRandomScenes)
+{
+    std::mt19937 rng(1234);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const int w = 96, h = 72;
+    size_t totalBad = 0, totalPixels = 0;
+    for (int scene = 0; scene < 10; ++scene) {
+        glm::ivec3 size(48 + scene * 7, 40 + scene * 5, 56 - scene * 2);
+        VoxelVolume volume = randomScene(rng, size);
+        for (int cam = 0; cam < 4; ++cam) {
+            Camera camera;
+            glm::vec3 centre = glm::vec3(size) * 0.5f;
+            if (cam == 0) { // outside, looking at the centre
+                camera.position = centre + glm::normalize(glm::vec3(u(rng) - 0.5, u(rng) - 0.3, u(rng) - 0.5)) * float(size.x) * 1.6f;
+                camera.lookAt = centre;
+            } else if (cam == 1) { // inside the volume, random direction
+                camera.position = glm::vec3(u(rng) * size.x, u(rng) * size.y, u(rng) * size.z);
+                camera.lookAt = camera.position + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+            } else if (cam == 2) { // axis-aligned view from an integer position: rays along voxel faces
+                camera.position = glm::vec3(float(int(size.x / 2)), float(int(size.y / 2)), -20.0f);
+                camera.lookAt = camera.position + glm::vec3(0, 0, 1);
+            } else { // grazing: nearly parallel to the x-z plane at a voxel face height
+                camera.position = glm::vec3(-10.0f, float(int(size.y / 3)), centre.z);
+                camera.lookAt = glm::vec3(size.x, float(int(size.y / 3)) - 0.01f, centre.z + 3.0f);
+            }
+            camera.fovDeg = float(30.0 + 60.0 * u(rng));
+            for (bool octree : {true, false}) {
+                GpuDepth gpu = renderDepth(context(), volume, camera, w, h, octree);
+                std::vector<double> ref = referenceDepth(volume, camera, w, h);
+                size_t bad = depthMismatches(gpu.depth, ref);
+                totalBad += bad;
+                totalPixels += gpu.depth.size();
+                EXPECT_LE(bad, 4u) << "scene " << scene << " camera " << cam << (octree ? " octree" : " plain");
+            }
+        }
+    }
+    // DESIGN.md bar: equal on all but at most 0.05% of pixels.
+    EXPECT_LE(double(totalBad), 0.0005 * double(totalPixels)) << totalBad << " of " << totalPixels;
+}
+
+TEST_F(GpuTest, BoxSceneMatchesAnalyticDistance)
+{
+    VoxelVolume volume({64, 64, 64});
+    glm::ivec3 lo(20, 8, 24), hi(41, 30, 37);
+    for (int z = lo.z; z < hi.z; ++z)
+        for (int y = lo.y; y < hi.y; ++y)
+            for (int x = lo.x; x < hi.x; ++x) volume.set({x, y, z}, 1);
+    Camera camera;
+    camera.position = glm::vec3(5.5f, 40.25f, -12.0f);
+    camera.lookAt = glm::vec3(31.0f, 18.0f, 30.0f);
+    camera.fovDeg = 50.0f;
+    const int w = 128, h = 96;
+    GpuDepth gpu = renderDepth(context(), volume, camera, w, h, true);
+    CameraBasis basis = cameraBasis(camera);
+    std::vector<double> analytic;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            analytic.push_back(rayBoxDistance(glm::dvec3(camera.position), pixelRay(basis, x, y, w, h), glm::dvec3(lo), glm::dvec3(hi)));
+    EXPECT_LE(depthMismatches(gpu.depth, analytic), size_t(w * h) / 2000);
+    size_t hits = 0;
+    for (float d : gpu.depth) hits += std::isinf(d) ? 0 : 1;
+    EXPECT_GT(hits, size_t(w * h) / 10); // the box is actually in view
+}
+
+TEST_F(GpuTest, OctreeTakesFewerStepsThanPlainTraversal)
+{
+    std::mt19937 rng(7);
+    VoxelVolume volume = randomScene(rng, {96, 96, 96});
+    Camera camera;
+    camera.position = glm::vec3(48, 120, -80);
+    camera.lookAt = glm::vec3(48, 40, 48);
+    GpuDepth octree = renderDepth(context(), volume, camera, 64, 48, true);
+    GpuDepth plain = renderDepth(context(), volume, camera, 64, 48, false);
+    uint64_t a = 0, b = 0;
+    for (size_t i = 0; i < octree.heat.size(); ++i) {
+        a += octree.heat[i];
+        b += plain.heat[i];
+    }
+    EXPECT_LT(a * 2, b);
+    std::vector<double> plainDepth(plain.depth.begin(), plain.depth.end());
+    EXPECT_LE(depthMismatches(octree.depth, plainDepth), 2u);
+}
+
+TEST_F(GpuTest, LeafSizesGiveTheSameImage)
+{
+    std::mt19937 rng(99);
+    VoxelVolume volume = randomScene(rng, {70, 50, 60});
+    Camera camera;
+    camera.position = glm::vec3(-20, 70, -30);
+    camera.lookAt = glm::vec3(35, 20, 30);
+    GpuDepth gpu8 = renderDepth(context(), volume, camera, 64, 48, true, 8);
+    std::vector<double> reference(gpu8.depth.begin(), gpu8.depth.end());
+    for (int leaf : {1, 2, 4, 16, 32})
+        EXPECT_LE(depthMismatches(renderDepth(context(), volume, camera, 64, 48, true, leaf).depth, reference), 2u) << leaf;
+}
+
+TEST_F(GpuTest, GpuOctreeBuildEqualsCpuBuild)
+{
+    std::mt19937 rng(5);
+    for (int leaf : {1, 4, 8, 32}) {
+        glm::ivec3 size(37 + leaf, 64, 29);
+        VoxelVolume volume = randomScene(rng, size);
+        CountOctree cpu(size, leaf);
+        cpu.build(volume);
+        GpuWorld world(context(), {size, leaf, false});
+        world.upload(volume);
+        EXPECT_EQ(world.downloadCounts(), cpu.counts()) << "leaf " << leaf;
+        EXPECT_EQ(cpu.rootCount(), volume.solidCount());
+    }
+}
+
+} // namespace
+} // namespace voxel

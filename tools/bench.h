@@ -1,0 +1,27 @@
+// Benchmark rows shared by the parts of `voxel bench`: each suite appends rows; the command prints
+// them as a table for people or as JSON for machines.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace voxel::tools {
+
+struct BenchRow {
+    std::string suite;     // "render", "edit", "import", "ecs", ...
+    std::string name;      // e.g. "octree+shadows 1920x1088"
+    double value = 0.0;    // the headline figure
+    std::string unit;      // "ms", "Grays/s", "Mvoxels/s", ...
+    std::string detail;    // free text: resolution, scene, counts
+};
+
+struct BenchOptions {
+    bool quick = false;            // small sizes (lavapipe / CI smoke runs)
+    std::vector<std::string> only; // suite names to run; empty = all
+    int worldSize = 512;
+};
+
+// Suites implemented in their own files.
+void benchImport(const BenchOptions& options, std::vector<BenchRow>& rows); // tools/bench_import.cpp
+void benchEcs(const BenchOptions& options, std::vector<BenchRow>& rows);    // tools/bench_ecs.cpp
+
+} // namespace voxel::tools
