@@ -81,7 +81,9 @@ TraceResult traceVolume(vec3 o, vec3 d, float tStart, float tEnd, bool startInsi
     if (axis >= 0) previous[axis] -= stepDir[axis];
 
     int topLevel = OCTREE.volume.w - 1;
-    int level = useOctree ? topLevel : -1;
+    // Rays start at a middle level (a setting): testing the few top cells, which hold nearly
+    // everything, on every ray costs more than the climb rule spends regaining them in open space.
+    int level = useOctree ? min(topLevel, OCTREE.leaf.z) : -1;
     int leafShift = OCTREE.leaf.x;
     uint maxSteps = uint(4 * (size.x + size.y + size.z) + 64);
 

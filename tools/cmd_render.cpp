@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "edit/simulation.h"
 #include "gpu/context.h"
 #include "io/image_io.h"
 #include "io/scene.h"
@@ -48,16 +49,13 @@ int runRender(const Args& args)
     int frames = flagInt(args, "--frames", 1);
     require(frames >= 1 && frames <= 1000000, "--frames: must be in 1..1000000");
 
-    VoxelVolume world = buildWorldVolume(scene);
-    for (const EditDesc& edit : scene.edits)
-        if (edit.frame < frames && edit.target.empty()) applyEdit(world, edit.command);
-
     gpu::ContextDesc contextDesc;
     contextDesc.device = flagValue(args, "--device");
     gpu::Context context(contextDesc);
-    GpuWorld gpuWorld(context, {world.size(), scene.render.leafSize, false});
-    gpuWorld.upload(world);
-    gpuWorld.uploadPalette(scene.palette());
+    // Frames advance on the GPU: the edits of frame f (and one moving-voxel tick) before frame f's image.
+    WorldSimulation simulation(context, scene);
+    for (int frame = 0; frame < frames; ++frame) simulation.advanceFrame();
+    GpuWorld& gpuWorld = simulation.world();
     Renderer renderer(context, settings.width, settings.height);
     FrameTimings timings = renderer.render(gpuWorld, sceneCamera(scene), settings);
     logInfo("rendered ", settings.width, "x", settings.height, " in ", timings.totalMs, " ms GPU");

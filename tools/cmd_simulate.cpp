@@ -1,22 +1,55 @@
-// `voxel simulate`: runs the scene's frames headless and writes the resulting state as JSON.
+// `voxel simulate`: runs the scene's frames headless (timed edits at their frame, one moving-voxel
+// tick per frame) and writes the resulting state as JSON, atomically.
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/log.h"
+#include "edit/simulation.h"
+#include "gpu/context.h"
 #include "io/image_io.h"
 #include "io/scene.h"
 #include "io/scene_world.h"
 #include "tools/commands.h"
-#include "voxel/edit_command.h"
 
 namespace voxel::tools {
 namespace {
 
 const char* kSimulateUsage =
-    "usage: voxel simulate SCENE.json --steps N --out state.json\n"
-    "Runs N frames headless (timed edits at their frame) and writes the world's state as JSON.\n";
+    "usage: voxel simulate SCENE.json --steps N --out state.json [--device NAME]\n"
+    "Runs N frames headless (timed edits apply at their frame, loose voxels fall one cell per frame)\n"
+    "and writes the state as JSON: the world's solid voxel count and every scene entity.\n";
+
+nlohmann::json vec3Json(glm::vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+// Voxels of an entity's own volume as its shape describes it: a box fills its size; a sphere covers
+// the voxels of a cube of edge 2*ceil(radius) whose centres lie within the radius of the cube's
+// centre (the fill_sphere rule); file shapes are loaded.
+uint64_t entityVoxelCount(const EntityDesc& entity)
+{
+    switch (entity.shape.kind) {
+    case ShapeDesc::Kind::Box:
+        return uint64_t(entity.shape.size.x) * uint64_t(entity.shape.size.y) * uint64_t(entity.shape.size.z);
+    case ShapeDesc::Kind::Sphere: {
+        const int edge = 2 * int(std::ceil(entity.shape.radius));
+        const double centre = edge * 0.5, r2 = double(entity.shape.radius) * double(entity.shape.radius);
+        uint64_t count = 0;
+        for (int z = 0; z < edge; ++z)
+            for (int y = 0; y < edge; ++y)
+                for (int x = 0; x < edge; ++x) {
+                    const double dx = x + 0.5 - centre, dy = y + 0.5 - centre, dz = z + 0.5 - centre;
+                    if ((dx * dx + dy * dy) + dz * dz <= r2) ++count;
+                }
+        return count;
+    }
+    case ShapeDesc::Kind::Vdb:
+    case ShapeDesc::Kind::File:
+        return loadVolumeFile(entity.shape.path, entity.shape.grid, entity.material).solidCount();
+    }
+    return 0;
+}
 
 } // namespace
 
@@ -26,22 +59,53 @@ int runSimulate(const Args& args)
         std::fputs(kSimulateUsage, stdout);
         return 0;
     }
-    auto positional = checkArgs(args, {"--help"}, {"--steps", "--out"});
+    auto positional = checkArgs(args, {"--help"}, {"--steps", "--out", "--device"});
     require(positional.size() == 1, "expected exactly one scene file (see voxel simulate --help)");
-    std::string out = flagValue(args, "--out");
+    const std::string out = flagValue(args, "--out");
     require(!out.empty(), "--out is required");
-    int steps = flagInt(args, "--steps", 1);
+    require(!flagValue(args, "--steps").empty(), "--steps is required");
+    const int steps = flagInt(args, "--steps", 0);
     require(steps >= 0 && steps <= 10000000, "--steps: must be in 0..10000000");
 
     Scene scene = loadScene(positional[0]);
-    VoxelVolume world = buildWorldVolume(scene);
-    for (const EditDesc& edit : scene.edits)
-        if (edit.frame < steps && edit.target.empty()) applyEdit(world, edit.command);
+    gpu::ContextDesc contextDesc;
+    contextDesc.device = flagValue(args, "--device");
+    gpu::Context context(contextDesc);
+    WorldSimulation simulation(context, scene);
+    uint64_t moved = 0;
+    for (int step = 0; step < steps; ++step) {
+        simulation.advanceFrame();
+        moved += simulation.lastFrame().falling.movedVoxels;
+    }
+    require(context.validationMessageCount() == 0, concat(context.validationMessageCount(), " Vulkan validation message(s); see the log above"));
+    const glm::ivec3 size = simulation.world().size();
+
     nlohmann::json state;
     state["steps"] = steps;
-    state["world"] = {{"size", {world.size().x, world.size().y, world.size().z}}, {"solid_voxels", world.solidCount()}};
-    state["entities"] = nlohmann::json::array();
+    state["world"] = {{"size", {size.x, size.y, size.z}},
+                      {"solid_voxels", simulation.solidCount()},
+                      {"moving_voxels_last_step", simulation.lastFrame().falling.movedVoxels},
+                      {"voxel_moves", moved}};
+    // Entities do not move yet (the physics issue simulates them): they are listed as the scene
+    // places them, so the file's format is the one later versions fill in.
+    nlohmann::json entities = nlohmann::json::array();
+    for (const EntityDesc& entity : scene.entities) {
+        const glm::quat q = entity.rotation;
+        const uint64_t voxels = entityVoxelCount(entity);
+        entities.push_back({{"name", entity.name},
+                            {"position", vec3Json(entity.position)},
+                            {"rotation", {q.w, q.x, q.y, q.z}},
+                            {"velocity", vec3Json(entity.velocity)},
+                            {"angular_velocity", vec3Json(entity.angularVelocity)},
+                            {"voxel_count", voxels},
+                            {"mass", double(voxels)},
+                            {"dynamic", entity.dynamic},
+                            {"asleep", !entity.dynamic}});
+    }
+    state["entities"] = entities;
+    state["physics_simulated"] = false;
     writeFileAtomic(out, state.dump(2) + "\n");
+    logInfo("simulated ", steps, " frames: ", simulation.solidCount(), " solid voxels, ", moved, " voxel moves");
     return 0;
 }
 

@@ -389,11 +389,11 @@ NativeVolumeHeader readNativeVolumeHeader(const std::filesystem::path& file)
     return out;
 }
 
-VoxelVolume readNativeVolume(const std::filesystem::path& file, Palette* paletteOut)
+VoxelVolume readNativeVolume(const std::filesystem::path& file, Palette* paletteOut, NativeVolumeHeader* headerOut)
 {
     // The header is checked before the rest is read, so a huge foreign file is never loaded whole.
     readNativeVolumeHeader(file);
-    return decodeNativeVolume(readFile(file, SIZE_MAX), file.string(), paletteOut);
+    return decodeNativeVolume(readFile(file, SIZE_MAX), file.string(), paletteOut, headerOut);
 }
 
 void writeNativeVolume(const std::filesystem::path& file, const VoxelVolume& volume, const Palette* palette)

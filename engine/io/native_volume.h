@@ -31,7 +31,8 @@ NativeVolumeHeader readNativeVolumeHeader(const std::filesystem::path& file);
 
 // Reads a whole file. Every inconsistency (truncation, bad checksum, absurd size, wrong counts) throws
 // one Error naming the file. *paletteOut is filled when the file has a palette and left alone otherwise.
-VoxelVolume readNativeVolume(const std::filesystem::path& file, Palette* paletteOut = nullptr);
+VoxelVolume readNativeVolume(const std::filesystem::path& file, Palette* paletteOut = nullptr,
+                             NativeVolumeHeader* headerOut = nullptr);
 
 // Writes to a temporary file beside `file`, then renames it over `file`: readers never see half a file.
 void writeNativeVolume(const std::filesystem::path& file, const VoxelVolume& volume, const Palette* palette = nullptr);

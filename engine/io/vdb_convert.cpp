@@ -138,10 +138,22 @@ int chunkCountFor(int threads, int64_t extent, int granularity)
     return int(std::clamp<int64_t>(int64_t(threads) * 8, 1, std::max<int64_t>(units, 1)));
 }
 
-// The direct path: output voxel (x,y,z) is grid voxel box.min + (x,y,z).
+std::string ruleText(VdbSolidRule rule, float threshold)
+{
+    switch (rule) {
+    case VdbSolidRule::LevelSet: return "level set rule (value < 0)";
+    case VdbSolidRule::Fog: return concat("fog rule (value > ", threshold, "); lower the threshold or use the active rule");
+    default: return "active rule";
+    }
+}
+
+// The direct path: engine voxel (x,y,z) is grid voxel origin + (x,y,z). The solid voxels' bounds are
+// found from the tree first, so the volume is allocated once at its final size (on machines where a
+// page fault is slow, a second full-size buffer for cropping costs more than the whole copy).
 template <VdbSolidRule Rule, typename GridT>
-void fillDirect(const GridT& grid, const CoordBBox& box, VoxelVolume& out,
-                const Classify<Rule, typename GridT::ValueType>& classify, const VdbImportOptions& options, int threads)
+VoxelVolume importDirect(const GridT& grid, const CoordBBox& active, Coord& origin,
+                         const Classify<Rule, typename GridT::ValueType>& classify, const VdbImportOptions& options,
+                         int threads, const std::string& what)
 {
     using ValueT = typename GridT::ValueType;
     using RootT = typename GridT::TreeType::RootNodeType;
@@ -152,88 +164,127 @@ void fillDirect(const GridT& grid, const CoordBBox& box, VoxelVolume& out,
 
     const RootT& root = grid.tree().root();
     const MaterialId background = classify(root.background(), false);
-    std::vector<MaterialId>& data = out.data();
-    if (background != kEmpty) std::fill(data.begin(), data.end(), background);
 
     // Tiles at every level whose material differs from the background, and the leaves, both limited to
-    // the box. Together with the background they cover every voxel once.
+    // the active box. Together with the background they cover every voxel of the box once.
     struct Tile {
         CoordBBox box;
         MaterialId material;
     };
     std::vector<Tile> tiles;
     std::vector<const LeafT*> leaves;
-    auto addTile = [&](const Coord& origin, int dim, const ValueT& value, bool active) {
-        CoordBBox tileBox(origin, origin.offsetBy(dim - 1));
-        tileBox.intersect(box);
+    auto addTile = [&](const Coord& tileOrigin, int dim, const ValueT& value, bool isActive) {
+        CoordBBox tileBox(tileOrigin, tileOrigin.offsetBy(dim - 1));
+        tileBox.intersect(active);
         if (tileBox.empty()) return;
-        const MaterialId material = classify(value, active);
+        const MaterialId material = classify(value, isActive);
         if (material != background) tiles.push_back({tileBox, material});
     };
     for (auto it = root.cbeginValueAll(); it; ++it) addTile(it.getCoord(), int(Node5::DIM), *it, it.isValueOn());
     for (auto c5 = root.cbeginChildOn(); c5; ++c5) {
         const Node5& n5 = *c5;
-        if (!box.hasOverlap(n5.getNodeBoundingBox())) continue;
+        if (!active.hasOverlap(n5.getNodeBoundingBox())) continue;
         for (auto t = n5.cbeginValueAll(); t; ++t) addTile(t.getCoord(), int(Node4::DIM), *t, t.isValueOn());
         for (auto c4 = n5.cbeginChildOn(); c4; ++c4) {
             const Node4& n4 = *c4;
-            if (!box.hasOverlap(n4.getNodeBoundingBox())) continue;
+            if (!active.hasOverlap(n4.getNodeBoundingBox())) continue;
             for (auto t = n4.cbeginValueAll(); t; ++t) addTile(t.getCoord(), int(LeafT::DIM), *t, t.isValueOn());
             for (auto leaf = n4.cbeginChildOn(); leaf; ++leaf)
-                if (box.hasOverlap(leaf->getNodeBoundingBox())) leaves.push_back(&*leaf);
+                if (active.hasOverlap(leaf->getNodeBoundingBox())) leaves.push_back(&*leaf);
         }
     }
 
+    // Calls row(y, z, xBegin, materials) for every row of `leaf` inside `clip`; materials[i] is voxel
+    // (xBegin + i, y, z).
+    auto forLeafRows = [&](const LeafT& leaf, const CoordBBox& clip, auto&& row) {
+        CoordBBox b = leaf.getNodeBoundingBox();
+        b.intersect(clip);
+        if (b.empty()) return;
+        const Coord o = leaf.origin();
+        const auto& mask = leaf.getValueMask();
+        MaterialId materials[8];
+        for (int z = b.min().z(); z <= b.max().z(); ++z) {
+            for (int y = b.min().y(); y <= b.max().y(); ++y) {
+                const openvdb::Index base = (openvdb::Index(y - o.y()) << 3) | openvdb::Index(z - o.z());
+                for (int x = b.min().x(); x <= b.max().x(); ++x) {
+                    const openvdb::Index offset = (openvdb::Index(x - o.x()) << 6) | base;
+                    if constexpr (std::is_same_v<ValueT, bool>)
+                        materials[x - b.min().x()] = classify(leaf.getValue(offset), mask.isOn(offset));
+                    else
+                        materials[x - b.min().x()] = classify(leaf.buffer().data()[offset], mask.isOn(offset));
+                }
+                row(y, z, b.min().x(), b.max().x() - b.min().x() + 1, materials);
+            }
+        }
+    };
+
+    // Bounds of the solid voxels: the whole box when the background itself is solid. Leaves inside the
+    // tiles' bounds cannot widen them and are skipped.
+    CoordBBox solid;
+    if (background != kEmpty) {
+        solid = active;
+    } else {
+        for (const Tile& tile : tiles) solid.expand(tile.box);
+        const CoordBBox tileBounds = solid;
+        const size_t parts = size_t(std::max(1, threads)) * 4;
+        std::vector<CoordBBox> partBounds(parts);
+        runChunks(threads, parts, [&](size_t part) {
+            CoordBBox& bounds = partBounds[part];
+            for (size_t i = part; i < leaves.size(); i += parts) {
+                CoordBBox leafBox = leaves[i]->getNodeBoundingBox();
+                leafBox.intersect(active);
+                if (tileBounds.isInside(leafBox) || bounds.isInside(leafBox)) continue;
+                forLeafRows(*leaves[i], active, [&](int y, int z, int x0, int n, const MaterialId* m) {
+                    for (int k = 0; k < n; ++k)
+                        if (m[k] != kEmpty) bounds.expand(Coord(x0 + k, y, z));
+                });
+            }
+        }, options.progress, 0.3f, 0.4f);
+        for (const CoordBBox& b : partBounds) solid.expand(b);
+    }
+    if (solid.empty()) throw Error(concat(what, ": no voxel is solid under the ", ruleText(Rule, classify.threshold)));
+
+    const glm::i64vec3 dims(solid.dim().x(), solid.dim().y(), solid.dim().z());
+    checkDenseSize(dims, options, what);
+    VoxelVolume out(glm::ivec3(dims), background);
+    origin = solid.min();
+
     // Z-slabs whose bounds are multiples of the leaf size, so that each leaf belongs to one slab.
-    const int z0 = box.min().z() & ~7;
-    const int64_t extent = int64_t(box.max().z()) + 1 - z0;
+    const int z0 = solid.min().z() & ~7;
+    const int64_t extent = int64_t(solid.max().z()) + 1 - z0;
     const int chunks = chunkCountFor(threads, extent, 8);
     const int slab = int((extent / 8 + chunks - 1) / chunks) * 8;
     const int numChunks = int((extent + slab - 1) / slab);
     std::vector<std::vector<const LeafT*>> leavesPerChunk;
     leavesPerChunk.resize(size_t(numChunks));
-    for (const LeafT* leaf : leaves) leavesPerChunk[size_t((leaf->origin().z() - z0) / slab)].push_back(leaf);
+    for (const LeafT* leaf : leaves)
+        if (solid.hasOverlap(leaf->getNodeBoundingBox()))
+            leavesPerChunk[size_t((leaf->origin().z() - z0) / slab)].push_back(leaf);
 
-    const Coord lo = box.min();
+    const Coord lo = solid.min();
     const size_t sx = size_t(out.size().x), sxy = size_t(out.size().x) * size_t(out.size().y);
+    MaterialId* data = out.data().data();
     auto at = [&](int x, int y, int z) { return size_t(x - lo.x()) + sx * size_t(y - lo.y()) + sxy * size_t(z - lo.z()); };
 
     runChunks(threads, size_t(numChunks), [&](size_t chunk) {
-        const int zBegin = std::max(z0 + int(chunk) * slab, lo.z());
-        const int zEnd = std::min(z0 + int(chunk + 1) * slab - 1, box.max().z());
+        CoordBBox clip = solid;
+        clip.min().z() = std::max(z0 + int(chunk) * slab, solid.min().z());
+        clip.max().z() = std::min(z0 + int(chunk + 1) * slab - 1, solid.max().z());
         for (const Tile& tile : tiles) {
-            const int ta = std::max(tile.box.min().z(), zBegin), tb = std::min(tile.box.max().z(), zEnd);
-            const size_t width = size_t(tile.box.max().x() - tile.box.min().x() + 1);
-            for (int z = ta; z <= tb; ++z)
-                for (int y = tile.box.min().y(); y <= tile.box.max().y(); ++y)
-                    std::memset(&data[at(tile.box.min().x(), y, z)], tile.material, width);
+            CoordBBox b = tile.box;
+            b.intersect(clip);
+            if (b.empty()) continue;
+            const size_t width = size_t(b.max().x() - b.min().x() + 1);
+            for (int z = b.min().z(); z <= b.max().z(); ++z)
+                for (int y = b.min().y(); y <= b.max().y(); ++y)
+                    std::memset(&data[at(b.min().x(), y, z)], tile.material, width);
         }
-        for (const LeafT* leaf : leavesPerChunk[chunk]) {
-            const Coord o = leaf->origin();
-            const int xa = std::max(o.x(), lo.x()), xb = std::min(o.x() + 7, box.max().x());
-            const int ya = std::max(o.y(), lo.y()), yb = std::min(o.y() + 7, box.max().y());
-            const int za = std::max(o.z(), zBegin), zb = std::min(o.z() + 7, zEnd);
-            const auto& mask = leaf->getValueMask();
-            for (int z = za; z <= zb; ++z) {
-                for (int y = ya; y <= yb; ++y) {
-                    MaterialId* row = &data[at(xa, y, z)];
-                    const openvdb::Index base = openvdb::Index(((y - o.y()) << 3) | (z - o.z()));
-                    if constexpr (std::is_same_v<ValueT, bool>) {
-                        for (int x = xa; x <= xb; ++x) {
-                            const openvdb::Index offset = (openvdb::Index(x - o.x()) << 6) | base;
-                            row[x - xa] = classify(leaf->getValue(offset), mask.isOn(offset));
-                        }
-                    } else {
-                        const ValueT* values = leaf->buffer().data();
-                        for (int x = xa; x <= xb; ++x) {
-                            const openvdb::Index offset = (openvdb::Index(x - o.x()) << 6) | base;
-                            row[x - xa] = classify(values[offset], mask.isOn(offset));
-                        }
-                    }
-                }
-            }
-        }
-    }, options.progress, 0.3f, 0.85f);
+        for (const LeafT* leaf : leavesPerChunk[chunk])
+            forLeafRows(*leaf, clip, [&](int y, int z, int x0, int n, const MaterialId* m) {
+                std::memcpy(&data[at(x0, y, z)], m, size_t(n));
+            });
+    }, options.progress, 0.4f, 0.85f);
+    return out;
 }
 
 // Where resampled voxels lie: voxel n of the lattice has its centre at origin + spacing * n (world).
@@ -362,14 +413,6 @@ bool uniformScaleTranslate(const openvdb::math::Transform& xf, double& scale)
     return true;
 }
 
-std::string ruleText(VdbSolidRule rule, float threshold)
-{
-    switch (rule) {
-    case VdbSolidRule::LevelSet: return "level set rule (value < 0)";
-    case VdbSolidRule::Fog: return concat("fog rule (value > ", threshold, "); lower the threshold or use the active rule");
-    default: return "active rule";
-    }
-}
 
 template <VdbSolidRule Rule, typename GridT>
 VdbImportResult convertWithRule(const GridT& grid, const VdbImportOptions& options, const std::string& what,
@@ -414,11 +457,9 @@ VdbImportResult convertWithRule(const GridT& grid, const VdbImportOptions& optio
     VoxelVolume full;
     glm::i64vec3 first(0);
     if (uniform && std::abs(spacing - gridScale) <= 1e-6 * gridScale) {
-        const glm::i64vec3 dims(active.dim().x(), active.dim().y(), active.dim().z());
-        checkDenseSize(dims, options, what);
-        full = VoxelVolume(glm::ivec3(dims));
-        fillDirect<Rule>(grid, active, full, classify, options, threads);
-        first = glm::i64vec3(active.min().x(), active.min().y(), active.min().z());
+        Coord origin;
+        full = importDirect<Rule>(grid, active, origin, classify, options, threads, what);
+        first = glm::i64vec3(origin.x(), origin.y(), origin.z());
     } else {
         // World bounds of the active voxels' extent (voxel centres sit at integer index coordinates).
         Vec3d wmin(std::numeric_limits<double>::infinity()), wmax(-std::numeric_limits<double>::infinity());

@@ -129,6 +129,15 @@ public:
         return std::string(take(size, what));
     }
 
+    // A count read from the file that the remaining bytes cannot hold: a cut-off file or a bad count.
+    void requireRoom(uint64_t count, uint64_t minBytesEach, const char* what)
+    {
+        const uint64_t needed = count * minBytesEach; // counts are 32-bit, sizes small: no overflow
+        if (needed > left())
+            throw Error(concat(name_, ": truncated or corrupt VDB data: ", count, " ", what, " need at least ", needed,
+                               " bytes at offset ", pos_, ", only ", left(), " left", where()));
+    }
+
     [[noreturn]] void corrupt(const std::string& why) const
     {
         throw Error(concat(name_, ": corrupt VDB data: ", why, where()));
@@ -175,7 +184,7 @@ std::vector<MetaEntry> readMetaMap(Reader& r)
 {
     const uint32_t count = r.get<uint32_t>("metadata count");
     // Each entry takes at least its three 4-byte length fields.
-    if (uint64_t(count) * 12 > r.left()) r.corrupt(concat("metadata count ", count, " is larger than the data"));
+    r.requireRoom(count, 12, "metadata entries");
     std::vector<MetaEntry> entries;
     entries.reserve(count);
     for (uint32_t i = 0; i < count; ++i) {
@@ -266,10 +275,8 @@ private:
         const uint32_t numTiles = r_.get<uint32_t>("root tile count");
         const uint32_t numChildren = r_.get<uint32_t>("root child count");
         if (numTiles == 0 && numChildren == 0) return;
-        if (uint64_t(numTiles) * (12 + codec_.size + 1) > r_.left())
-            r_.corrupt(concat("root tile count ", numTiles, " is larger than the data"));
-        if (uint64_t(numChildren) * (12 + 2 * kNode5MaskBytes + 1) > r_.left())
-            r_.corrupt(concat("root child count ", numChildren, " is larger than the data"));
+        r_.requireRoom(numTiles, 12 + codec_.size + 1, "root tiles");
+        r_.requireRoom(numChildren, 12 + 2 * kNode5MaskBytes + 1, "root children");
 
         std::vector<std::array<int32_t, 3>> keys;
         keys.reserve(size_t(numTiles) + numChildren);
@@ -481,8 +488,8 @@ FileLayout parseLayout(std::string_view bytes, const std::string& name)
     r.context = "grid count";
     const int32_t gridCount = r.get<int32_t>("grid count");
     // A grid descriptor takes at least three length fields and three offsets.
-    if (gridCount < 0 || uint64_t(gridCount) * 36 > r.left())
-        r.corrupt(concat("grid count ", gridCount, " does not fit the file"));
+    if (gridCount < 0) r.corrupt(concat("negative grid count ", gridCount));
+    r.requireRoom(uint64_t(gridCount), 36, "grid descriptors");
 
     for (int32_t i = 0; i < gridCount; ++i) {
         GridLayout g;

@@ -41,7 +41,7 @@ gpu::OctreeInfo GpuWorld::octreeInfo() const
 {
     gpu::OctreeInfo info{};
     info.volume = glm::ivec4(layout_.volumeSize(), layout_.levelCount());
-    info.leaf = glm::ivec4(layout_.leafShift(), int(layout_.totalCells()), 0, 0);
+    info.leaf = glm::ivec4(layout_.leafShift(), int(layout_.totalCells()), startLevel_, 0);
     for (int l = 0; l < layout_.levelCount(); ++l) info.levels[l] = glm::ivec4(layout_.levelDims(l), int(layout_.levelOffset(l)));
     return info;
 }

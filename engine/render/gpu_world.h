@@ -24,6 +24,8 @@ public:
     const CountOctreeLayout& layout() const { return layout_; }
     glm::ivec3 size() const { return layout_.volumeSize(); }
     gpu::OctreeInfo octreeInfo() const;
+    // The octree level rays start their traversal at (clamped to the top level).
+    void setStartLevel(int level) { startLevel_ = level; }
 
     gpu::Image& current() { return volumes_[currentIndex_]; }
     gpu::Image& next() { return volumes_[1 - currentIndex_]; }
@@ -53,6 +55,7 @@ private:
     CountOctreeLayout layout_;
     std::array<gpu::Image, 2> volumes_;
     int currentIndex_ = 0;
+    int startLevel_ = 3;
     gpu::Buffer counts_;
     gpu::Buffer palette_;
     gpu::Buffer infoBuffer_;

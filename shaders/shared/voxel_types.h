@@ -42,7 +42,7 @@ using uint = uint32_t;
 
 struct OctreeInfo {
     ivec4 volume;                       /* xyz: volume size in voxels, w: level count */
-    ivec4 leaf;                         /* x: leafShift (B = 1 << leafShift), y: total counts */
+    ivec4 leaf;                         /* x: leafShift (B = 1 << leafShift), y: total counts, z: start level of rays */
     ivec4 levels[VOXEL_MAX_LEVELS];     /* xyz: dims of level l, w: offset of level l in counts[] */
 };
 

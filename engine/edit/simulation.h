@@ -1,0 +1,79 @@
+// The world of a scene as it advances frame by frame: the GPU world (old/new volumes and count
+// octree), the GPU editor and the moving-voxel pass. Each frame applies the scene's timed edits for
+// that frame plus whatever was queued, then runs one moving-voxel tick.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "edit/edit_queue.h"
+#include "edit/falling_voxels.h"
+#include "edit/gpu_editor.h"
+#include "gpu/context.h"
+#include "io/scene.h"
+#include "io/scene_world.h"
+#include "render/gpu_world.h"
+
+namespace voxel {
+
+struct FrameReport {
+    int frame = -1;       // the frame that was advanced
+    EditStats edits;      // the world's edits of that frame
+    FallingStats falling; // its moving-voxel tick
+};
+
+// What a simulation starts from: the world's voxels before any timed edit, its palette, the octree
+// leaf size and the timed edits (scene order).
+struct SimulationDesc {
+    VoxelVolume world;
+    Palette palette;
+    int leafSize = 8;
+    std::vector<EditDesc> edits;
+    std::string name = "world"; // for error messages, e.g. the scene file's name
+};
+
+// The scene's world (generator or file), palette, leaf size and timed edits. Inline: the io library
+// sits above this one, so only its callers link it.
+inline SimulationDesc simulationDesc(const Scene& scene)
+{
+    return {buildWorldVolume(scene), scene.palette(), scene.render.leafSize, scene.edits,
+            scene.file.empty() ? std::string("scene") : scene.file.filename().string()};
+}
+
+class WorldSimulation {
+public:
+    WorldSimulation(gpu::Context& context, const SimulationDesc& desc);
+    WorldSimulation(gpu::Context& context, const Scene& scene) : WorldSimulation(context, simulationDesc(scene)) {}
+
+    // Applies the timed edits whose frame is frame() and the queued ones, runs one moving-voxel tick,
+    // and advances frame() by one. An edit naming an entity is an Error: entity targets come with the
+    // entity system.
+    void advanceFrame();
+    int frame() const { return frame_; }
+    const FrameReport& lastFrame() const { return lastFrame_; }
+
+    // Solid voxels of the world, read back from the octree's root count.
+    uint64_t solidCount() const;
+
+    EditQueue& queue() { return queue_; }
+    GpuWorld& world() { return *world_; }
+    GpuEditor& editor() { return *editor_; }
+    FallingVoxels& falling() { return *falling_; }
+    // Device memory of the volumes, the octree and the moving-voxel bookkeeping.
+    size_t deviceBytes() const { return world_->deviceBytes() + falling_->deviceBytes(); }
+
+private:
+    gpu::Context& context_;
+    std::string sceneName_;
+    std::vector<EditDesc> timedEdits_; // sorted by frame, stable
+    std::vector<size_t> editIndex_;    // each timed edit's index in the scene file
+    size_t nextTimedEdit_ = 0;
+    std::unique_ptr<GpuWorld> world_;
+    std::unique_ptr<FallingVoxels> falling_;
+    std::unique_ptr<GpuEditor> editor_;
+    EditQueue queue_;
+    int frame_ = 0;
+    FrameReport lastFrame_;
+};
+
+} // namespace voxel

@@ -1,0 +1,111 @@
+// End-to-end `voxel render` through the real binary: outputs, depth against the CPU reference, and
+// bad input (one line on stderr, non-zero exit, nothing written).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "io/image_io.h"
+#include "io/scene.h"
+#include "io/scene_world.h"
+#include "render/cpu_raycaster.h"
+#include "voxel/edit_command.h"
+
+namespace voxel {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+    int status;
+    std::string err;
+};
+
+ToolRun runTool(const std::string& args, const fs::path& dir)
+{
+    fs::path errFile = dir / "stderr.txt";
+    std::string command = std::string("VOXEL_VALIDATION=1 ") + VOXEL_TOOL_PATH + " " + args + " 2>" + errFile.string() + " >/dev/null";
+    int status = std::system(command.c_str());
+    std::ifstream in(errFile);
+    std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return {status, err};
+}
+
+class CliRender : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        dir = fs::temp_directory_path() / ("voxel-cli-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+                                           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+    }
+    void TearDown() override { fs::remove_all(dir); }
+    void write(const std::string& name, const std::string& text) { std::ofstream(dir / name) << text; }
+    fs::path dir;
+};
+
+const char* kScene = R"({
+  "world": {"size": [64, 48, 64], "generator": "terrain", "seed": 3},
+  "camera": {"position": [70.5, 60, -20], "look_at": [32, 10, 32], "fov_deg": 55},
+  "sun": {"direction": [0.3, 1.0, 0.2], "shadows": true},
+  "render": {"width": 96, "height": 64, "reflections": 1},
+  "edits": [{"frame": 0, "op": "carve_sphere", "center": [32, 20, 32], "radius": 9},
+            {"frame": 0, "op": "fill_box", "min": [5, 30, 5], "max": [15, 40, 15], "material": 3}]
+})";
+
+TEST_F(CliRender, WritesImageDepthAndHeatmapMatchingTheCpuReference)
+{
+    write("scene.json", kScene);
+    ToolRun run = runTool("render " + (dir / "scene.json").string() + " --out " + (dir / "out.png").string() + " --depth " +
+                          (dir / "depth.pfm").string() + " --heatmap " + (dir / "heat.png").string(),
+                      dir);
+    ASSERT_EQ(run.status, 0) << run.err;
+    EXPECT_EQ(run.err.find("validation"), std::string::npos) << run.err;
+    RgbaImage image = readPng(dir / "out.png");
+    EXPECT_EQ(image.width, 96);
+    EXPECT_EQ(image.height, 64);
+    EXPECT_TRUE(fs::exists(dir / "heat.png"));
+
+    Scene scene = loadScene(dir / "scene.json");
+    VoxelVolume world = buildWorldVolume(scene);
+    for (const auto& e : scene.edits) applyEdit(world, e.command);
+    std::vector<double> reference = referenceDepth(world, sceneCamera(scene), 96, 64);
+    FloatImage depth = readPfm(dir / "depth.pfm");
+    ASSERT_EQ(depth.values.size(), reference.size());
+    size_t bad = 0, hits = 0;
+    for (size_t i = 0; i < reference.size(); ++i) {
+        bool a = std::isinf(depth.values[i]), b = std::isinf(reference[i]);
+        hits += b ? 0 : 1;
+        if (a != b || (!a && std::abs(depth.values[i] - reference[i]) > 1e-3 + 1e-4 * reference[i])) ++bad;
+    }
+    EXPECT_LE(bad, 3u);
+    EXPECT_GT(hits, reference.size() / 4);
+}
+
+TEST_F(CliRender, BadInputGivesOneLineAndWritesNothing)
+{
+    write("broken.json", "{\"world\": {\"size\": [64, 64,]}}");
+    write("unknown.json", "{\"world\": {\"size\": [64, 64, 64], \"colour\": 1}}");
+    write("absurd.json", "{\"world\": {\"size\": [100000, 100000, 100000]}}");
+    for (const char* scene : {"broken.json", "unknown.json", "absurd.json", "missing.json"}) {
+        ToolRun run = runTool("render " + (dir / scene).string() + " --out " + (dir / "out.png").string(), dir);
+        EXPECT_NE(run.status, 0) << scene;
+        EXPECT_FALSE(run.err.empty()) << scene;
+        EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << scene << ": " << run.err;
+        EXPECT_FALSE(fs::exists(dir / "out.png")) << scene;
+    }
+    write("scene.json", kScene);
+    ToolRun noOut = runTool("render " + (dir / "scene.json").string(), dir);
+    EXPECT_NE(noOut.status, 0);
+    ToolRun badFlag = runTool("render " + (dir / "scene.json").string() + " --out x.png --widht 3", dir);
+    EXPECT_NE(badFlag.status, 0);
+    EXPECT_NE(badFlag.err.find("--widht"), std::string::npos);
+    EXPECT_EQ(runTool("render --help", dir).status, 0);
+}
+
+} // namespace
+} // namespace voxel
