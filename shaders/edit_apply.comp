@@ -1,10 +1,11 @@
 // Applies a batch of edits (and region uploads) on the GPU: one workgroup per 8^3 brick touched by
 // the batch; each voxel folds every edit of its brick in order over its old material, so a batch of
 // overlapping edits gives exactly the sequential CPU result while every voxel is read and written
-// once. Voxels that change between empty and solid add +1/-1 to every octree level on their path:
-// levels finer than the brick per voxel, the others once per brick after a subgroup + shared
-// reduction. Both volume images (old and new) are written so they stay equal outside moving regions,
-// and changed bricks wake the moving-voxel pass in their neighbourhood.
+// once. Voxels that change between empty and solid add +1/-1 to the octree levels finer than the
+// brick directly; for the coarser levels each subgroup adds its sum into the brick's record, and
+// edit_finish.comp adds each brick's total once per level. Both volume images (old and new) are
+// written so they stay equal outside moving regions. No workgroup barrier: software rasterisers
+// (lavapipe) run barrier-free shaders without per-invocation coroutine stacks.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
@@ -23,8 +24,8 @@ layout(std430, set = 0, binding = 4) readonly buffer Edits { GpuEdit edits[]; };
 layout(std430, set = 0, binding = 5) readonly buffer Bricks { uvec4 bricks[]; };
 layout(std430, set = 0, binding = 6) readonly buffer EditIndices { uint editIndices[]; };
 layout(std430, set = 0, binding = 7) readonly buffer RegionData { uint regionData[]; };
-layout(std430, set = 0, binding = 8) buffer Activity { uint activity[]; };
-layout(std430, set = 0, binding = 9) buffer Stats { uint stats[]; };
+// Per brick record: x net solid change (int), y changed, z filled, w emptied.
+layout(std430, set = 0, binding = 8) buffer BrickSums { uvec4 brickSums[]; };
 
 layout(push_constant) uniform Push {
     ivec4 grid; // xyz: brick grid of the world, w: EDIT_FLAG_*
@@ -32,9 +33,6 @@ layout(push_constant) uniform Push {
 } pc;
 
 #include "edit_coverage.glsl"
-
-shared int brickDelta;
-shared uint brickChanged, brickFilled, brickEmptied;
 
 uint cellIndex(int level, ivec3 voxel)
 {
@@ -55,23 +53,12 @@ void main()
 {
     const int flags = pc.grid.w;
     const bool forceExact = (flags & EDIT_FLAG_FORCE_EXACT) != 0;
-    const uint lid = gl_LocalInvocationIndex;
     for (uint b = gl_WorkGroupID.x; b < pc.batch.x; b += gl_NumWorkGroups.x) {
         uvec4 record = bricks[b];
         uint first = record.w, last = bricks[b + 1u].w;
-        ivec3 brick = ivec3(record.xyz);
-        ivec3 p = brick * EDIT_BRICK + ivec3(gl_LocalInvocationID);
-        bool inside = all(lessThan(p, info.volume.xyz));
-        if (lid == 0u) {
-            brickDelta = 0;
-            brickChanged = 0u;
-            brickFilled = 0u;
-            brickEmptied = 0u;
-        }
-        barrier();
-
+        ivec3 p = ivec3(record.xyz) * EDIT_BRICK + ivec3(gl_LocalInvocationID);
         uint before = 0u, after = 0u;
-        if (inside) {
+        if (all(lessThan(p, info.volume.xyz))) {
             before = imageLoad(currentVolume, p).r;
             after = before;
             for (uint i = first; i < last; ++i) {
@@ -99,27 +86,10 @@ void main()
         uint sumFilled = subgroupAdd(delta > 0 ? 1u : 0u);
         uint sumEmptied = subgroupAdd(delta < 0 ? 1u : 0u);
         if (subgroupElect() && sumChanged != 0u) {
-            atomicAdd(brickDelta, sumDelta);
-            atomicAdd(brickChanged, sumChanged);
-            atomicAdd(brickFilled, sumFilled);
-            atomicAdd(brickEmptied, sumEmptied);
+            if (sumDelta != 0) atomicAdd(brickSums[b].x, uint(sumDelta));
+            atomicAdd(brickSums[b].y, sumChanged);
+            if (sumFilled != 0u) atomicAdd(brickSums[b].z, sumFilled);
+            if (sumEmptied != 0u) atomicAdd(brickSums[b].w, sumEmptied);
         }
-        barrier();
-
-        int level = firstCoarse + int(lid);
-        if (brickDelta != 0 && level < info.volume.w) atomicAdd(octreeCounts[cellIndex(level, brick * EDIT_BRICK)], uint(brickDelta));
-        if (lid == 0u && brickChanged != 0u) {
-            atomicAdd(stats[EDIT_STAT_CHANGED], brickChanged);
-            atomicAdd(stats[EDIT_STAT_FILLED], brickFilled);
-            atomicAdd(stats[EDIT_STAT_EMPTIED], brickEmptied);
-        }
-        if ((flags & EDIT_FLAG_MARK_ACTIVE) != 0 && brickChanged != 0u && lid < 27u) {
-            ivec3 neighbour = brick + ivec3(int(lid % 3u), int((lid / 3u) % 3u), int(lid / 9u)) - 1;
-            if (all(greaterThanEqual(neighbour, ivec3(0))) && all(lessThan(neighbour, pc.grid.xyz))) {
-                uint index = uint(neighbour.x + pc.grid.x * (neighbour.y + pc.grid.y * neighbour.z));
-                atomicOr(activity[index >> 5], 1u << (index & 31u));
-            }
-        }
-        barrier(); // the next brick reuses the shared sums
     }
 }

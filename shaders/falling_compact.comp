@@ -45,6 +45,7 @@ void main()
     uint n = uint(bitCount(bits));
     uint base = atomicAdd(args[FALLING_ARG_COUNT], n);
     atomicMax(args[FALLING_ARG_GROUPS], min(base + n, uint(FALLING_MAX_GROUPS)));
+    atomicMax(args[FALLING_ARG_FINISH_GROUPS], min((base + n + EDIT_FINISH_GROUP - 1u) / EDIT_FINISH_GROUP, uint(FALLING_MAX_GROUPS)));
     for (uint j = 0u; j < 32u; ++j)
         if (((bits >> j) & 1u) != 0u) list[base++] = word * 32u + j;
 }

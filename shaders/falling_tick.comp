@@ -1,8 +1,9 @@
 // One tick of the moving-voxel pass over the scheduled bricks (the compacted list of
-// falling_compact.comp): reads `old`, writes every voxel of the brick into `new` (the host swaps the
-// two afterwards), updates the octree counts by the net change of each brick, and schedules the
-// 26 neighbours of every brick that changed for the next tick (a changed brick itself must run once
-// more so that old and new agree there again).
+// falling_compact.comp): reads `old` and writes every voxel of the brick into `new` (the host swaps
+// the two afterwards). Octree levels finer than the brick follow per voxel; each subgroup adds its
+// net change and its counts into the brick's slot, and falling_finish.comp then updates the coarser
+// levels once per brick and schedules the neighbours of changed bricks. No workgroup barrier (see
+// edit_apply.comp).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
@@ -21,6 +22,8 @@ layout(std430, set = 0, binding = 5) buffer Pending { uint pending[]; };
 layout(std430, set = 0, binding = 6) readonly buffer List { uint list[]; };
 layout(std430, set = 0, binding = 7) readonly buffer Args { uint args[]; };
 layout(std430, set = 0, binding = 8) buffer Stats { uint stats[]; };
+// Per list slot: x net solid change (int), y changed voxels | moved voxels << 16 (each <= 512).
+layout(std430, set = 0, binding = 9) buffer SlotSums { uvec2 slotSums[]; };
 
 layout(push_constant) uniform Push {
     uvec4 falling[2]; // bit m: material m falls
@@ -42,9 +45,6 @@ void wake(ivec3 b)
 
 #include "falling_rules.glsl"
 
-shared int brickDelta;
-shared uint brickChanged;
-
 uint cellIndex(int level, ivec3 voxel)
 {
     ivec4 L = info.levels[level];
@@ -55,18 +55,11 @@ uint cellIndex(int level, ivec3 voxel)
 void main()
 {
     const uint tick = pc.params.x;
-    const uint lid = gl_LocalInvocationIndex;
     const uint count = args[FALLING_ARG_COUNT];
     for (uint slot = gl_WorkGroupID.x; slot < count; slot += gl_NumWorkGroups.x) {
         uint index = list[slot];
         ivec3 brick = ivec3(int(index % uint(pc.grid.x)), int((index / uint(pc.grid.x)) % uint(pc.grid.y)), int(index / uint(pc.grid.x * pc.grid.y)));
         ivec3 p = brick * EDIT_BRICK + ivec3(gl_LocalInvocationID);
-        if (lid == 0u) {
-            brickDelta = 0;
-            brickChanged = 0u;
-        }
-        barrier();
-
         uint before = 0u, after = 0u;
         bool moved = false;
         if (insideVolume(p)) {
@@ -107,21 +100,8 @@ void main()
         uint sumChanged = subgroupAdd(after != before ? 1u : 0u);
         uint sumMoved = subgroupAdd(moved ? 1u : 0u);
         if (subgroupElect() && sumChanged != 0u) {
-            atomicAdd(brickDelta, sumDelta);
-            atomicAdd(brickChanged, sumChanged);
-            if (sumMoved != 0u) atomicAdd(stats[FALLING_STAT_MOVED], sumMoved);
+            if (sumDelta != 0) atomicAdd(slotSums[slot].x, uint(sumDelta));
+            atomicAdd(slotSums[slot].y, sumChanged | (sumMoved << 16));
         }
-        barrier();
-
-        int level = firstCoarse + int(lid);
-        if (brickDelta != 0 && level < info.volume.w) atomicAdd(octreeCounts[cellIndex(level, brick * EDIT_BRICK)], uint(brickDelta));
-        if (brickChanged != 0u) {
-            if (lid == 0u) atomicAdd(stats[FALLING_STAT_CHANGED_BRICKS], 1u);
-            if (lid < 27u) {
-                ivec3 neighbour = brick + ivec3(int(lid % 3u), int((lid / 3u) % 3u), int(lid / 9u)) - 1;
-                if (all(greaterThanEqual(neighbour, ivec3(0))) && all(lessThan(neighbour, pc.grid.xyz))) wake(neighbour);
-            }
-        }
-        barrier();
     }
 }

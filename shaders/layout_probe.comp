@@ -6,7 +6,7 @@
 
 layout(local_size_x = 1) in;
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
-layout(std430, set = 0, binding = 1) writeonly buffer Echo { vec4 floats[6]; ivec4 ints[3 + VOXEL_MAX_LEVELS]; };
+layout(std430, set = 0, binding = 1) writeonly buffer Echo { vec4 floats[6]; ivec4 ints[4 + VOXEL_MAX_LEVELS]; };
 
 void main()
 {
@@ -17,7 +17,8 @@ void main()
     floats[4] = params.sunDirection;
     floats[5] = params.skyColor;
     ints[0] = params.image;
-    ints[1] = params.octree.volume;
-    ints[2] = params.octree.leaf;
-    for (int l = 0; l < VOXEL_MAX_LEVELS; ++l) ints[3 + l] = params.octree.levels[l];
+    ints[1] = params.entities;
+    ints[2] = params.octree.volume;
+    ints[3] = params.octree.leaf;
+    for (int l = 0; l < VOXEL_MAX_LEVELS; ++l) ints[4 + l] = params.octree.levels[l];
 }

@@ -3,21 +3,40 @@
 // first solid voxel, +inf on a miss) and the iteration count (heat map).
 #version 450
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_samplerless_texture_functions : require
 #include "voxel_types.h"
 
 layout(local_size_x = RAYCAST_GROUP_X, local_size_y = RAYCAST_GROUP_Y) in;
 
-layout(set = 0, binding = 0, r8ui) uniform readonly uimage3D worldVolume;
+// Pipeline variants: the frame's flags, bounce count and whether entities exist are compile-time
+// constants of the pipeline, so a primary-only frame carries no shadow, mirror or BVH code (fewer
+// registers, more warps in flight). The renderer builds each variant on first use.
+layout(constant_id = 0) const int kFlags = RENDER_FLAG_OCTREE | RENDER_FLAG_SHADOWS;
+layout(constant_id = 1) const int kBounces = 1;
+layout(constant_id = 2) const int kHasEntities = 1;
+
+layout(set = 0, binding = 0) uniform utexture3D worldVolume;
 layout(std430, set = 0, binding = 1) readonly buffer OctreeCounts { uint octreeCounts[]; };
 layout(std140, set = 0, binding = 2) uniform Params { RenderParams params; };
 layout(std430, set = 0, binding = 3) readonly buffer PaletteBuffer { vec4 palette[256]; }; // rgb, reflectivity
 layout(set = 0, binding = 4, rgba8) uniform writeonly image2D colorImage;
 layout(std430, set = 0, binding = 5) writeonly buffer DepthBuffer { float depth[]; };
 layout(std430, set = 0, binding = 6) writeonly buffer HeatBuffer { uint heat[]; };
+layout(std430, set = 0, binding = 7) readonly buffer EntityRecords { EntityRecord entities[]; };
+layout(std430, set = 0, binding = 8) readonly buffer BvhNodes { BvhNode bvhNodes[]; };
+layout(std430, set = 0, binding = 9) readonly buffer BvhEntities { int bvhEntities[]; };
+layout(std430, set = 0, binding = 10) readonly buffer EntityVoxels { uint entityVoxels[]; };
+layout(std430, set = 0, binding = 11) readonly buffer EntityCounts { uint entityCounts[]; };
 
 #define OCTREE params.octree
+#define WORLD_VOXEL(voxel) texelFetch(worldVolume, voxel, 0).r
+shared ivec4 levelTable[VOXEL_MAX_LEVELS];
+#define OCTREE_LEVEL(level) levelTable[level]
+#define ENTITY_COUNT (kHasEntities != 0 ? params.entities.x : 0)
+#define BVH_NODE_COUNT params.entities.y
 
 #include "traversal.glsl"
+#include "entity_traversal.glsl"
 
 vec3 skyColor(vec3 d)
 {
@@ -27,14 +46,16 @@ vec3 skyColor(vec3 d)
 
 void main()
 {
+    if (gl_LocalInvocationIndex < VOXEL_MAX_LEVELS) levelTable[gl_LocalInvocationIndex] = params.octree.levels[gl_LocalInvocationIndex];
+    barrier();
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     ivec2 imageSize = params.image.xy;
     if (pixel.x >= imageSize.x || pixel.y >= imageSize.y) return;
 
-    int flags = params.image.z;
+    int flags = kFlags;
     bool useOctree = (flags & RENDER_FLAG_OCTREE) != 0;
     bool shadows = (flags & RENDER_FLAG_SHADOWS) != 0;
-    int bounces = params.image.w;
+    int bounces = kBounces;
 
     // DESIGN.md camera convention: u, v through the pixel centre, y = 0 is the top row.
     float u = (float(pixel.x) + 0.5) / float(imageSize.x) * 2.0 - 1.0;
@@ -48,26 +69,27 @@ void main()
     vec3 throughput = vec3(1.0);
     uint steps = 0u;
     float primaryDepth = 1.0 / 0.0;
-    bool startInside = false;
+    bool secondary = false;
+    int fromEntity = -1;
     ivec3 start = ivec3(0);
 
     for (int bounce = 0; bounce <= bounces; ++bounce) {
-        TraceResult hit = traceVolume(o, d, 0.0, kHuge, startInside, start, useOctree);
+        SceneHit hit = traceScene(o, d, secondary, fromEntity, start, useOctree, false);
         steps += hit.steps;
-        if (!hit.hit) {
+        if (!hit.r.hit) {
             radiance += throughput * skyColor(d);
             break;
         }
-        if (bounce == 0) primaryDepth = hit.t;
-        vec3 n = faceNormal(hit, d);
-        vec3 p = o + d * hit.t;
-        vec4 material = palette[hit.material];
+        if (bounce == 0) primaryDepth = hit.r.t;
+        vec3 n = hit.normal;
+        vec3 p = o + d * hit.r.t;
+        vec4 material = palette[hit.r.material];
         float diffuse = max(dot(n, sun), 0.0);
         float lit = diffuse > 0.0 ? 1.0 : 0.0;
         if (shadows && diffuse > 0.0) {
-            TraceResult blocker = traceVolume(p, sun, 0.0, kHuge, true, hit.previous, useOctree);
+            SceneHit blocker = traceScene(p, sun, true, hit.entity, hit.r.previous, useOctree, true);
             steps += blocker.steps;
-            if (blocker.hit) lit = 0.0;
+            if (blocker.r.hit) lit = 0.0;
         }
         // A little sky light from above keeps faces in shadow readable.
         float skyLight = ambient * (0.75 + 0.25 * n.y);
@@ -78,8 +100,9 @@ void main()
         if (reflectivity <= 0.0) break;
         o = p;
         d = reflect(d, n);
-        startInside = true;
-        start = hit.previous;
+        secondary = true;
+        fromEntity = hit.entity;
+        start = hit.r.previous;
     }
 
     uint index = uint(pixel.y * imageSize.x + pixel.x);

@@ -30,113 +30,34 @@ vec3 safeInverse(vec3 d)
     return vec3(d.x != 0.0 ? 1.0 / d.x : kHuge, d.y != 0.0 ? 1.0 / d.y : kHuge, d.z != 0.0 ? 1.0 / d.z : kHuge);
 }
 
+// Where the level table is read from. Rays of one warp sit at different levels, and a divergent
+// index into a uniform block serialises on the constant cache; the raycaster copies the table into
+// shared memory and points OCTREE_LEVEL there.
+#ifndef OCTREE_LEVEL
+#define OCTREE_LEVEL(level) OCTREE.levels[level]
+#endif
+
 uint octreeCount(int level, ivec3 voxel)
 {
-    ivec4 L = OCTREE.levels[level];
+    ivec4 L = OCTREE_LEVEL(level);
     ivec3 c = voxel >> (OCTREE.leaf.x + level);
     return octreeCounts[L.w + c.x + L.x * (c.y + L.y * c.z)];
 }
 
-// Traces from origin o along unit direction d for t in [tStart, tEnd]. If startInside, `start` is the
-// cell the ray begins in (callers pass the empty neighbour of a hit face so secondary rays never
-// re-hit their own voxel); otherwise the ray is clipped against the volume.
-TraceResult traceVolume(vec3 o, vec3 d, float tStart, float tEnd, bool startInside, ivec3 start, bool useOctree)
-{
-    ivec3 size = OCTREE.volume.xyz;
-    TraceResult r;
-    r.hit = false;
-    r.t = kHuge;
-    r.voxel = ivec3(0);
-    r.previous = ivec3(-1);
-    r.axis = -1;
-    r.material = 0u;
-    r.steps = 0u;
-
-    vec3 invD = safeInverse(d);
-    ivec3 stepDir = ivec3(d.x < 0.0 ? -1 : 1, d.y < 0.0 ? -1 : 1, d.z < 0.0 ? -1 : 1);
-    bvec3 positive = greaterThan(stepDir, ivec3(0));
-
-    float t = tStart;
-    ivec3 voxel;
-    int axis = -1;
-    if (startInside) {
-        voxel = start;
-        if (any(lessThan(voxel, ivec3(0))) || any(greaterThanEqual(voxel, size))) return r;
-    } else {
-        vec3 t0 = (vec3(0.0) - o) * invD;
-        vec3 t1 = (vec3(size) - o) * invD;
-        vec3 tNear = min(t0, t1), tFar = max(t0, t1);
-        float tEnter = max(max(tNear.x, tNear.y), tNear.z);
-        float tExit = min(min(tFar.x, tFar.y), tFar.z);
-        if (tEnter > tExit || tExit < tStart) return r;
-        if (tEnter > tStart) {
-            t = tEnter;
-            axis = tEnter == tNear.x ? 0 : (tEnter == tNear.y ? 1 : 2);
-        }
-        tEnd = min(tEnd, tExit);
-        voxel = clamp(ivec3(floor(o + d * t)), ivec3(0), size - 1);
-        if (axis >= 0) voxel[axis] = positive[axis] ? 0 : size[axis] - 1;
-    }
-    ivec3 previous = voxel;
-    if (axis >= 0) previous[axis] -= stepDir[axis];
-
-    int topLevel = OCTREE.volume.w - 1;
-    // Rays start at a middle level (a setting): testing the few top cells, which hold nearly
-    // everything, on every ray costs more than the climb rule spends regaining them in open space.
-    int level = useOctree ? min(topLevel, OCTREE.leaf.z) : -1;
-    int leafShift = OCTREE.leaf.x;
-    uint maxSteps = uint(4 * (size.x + size.y + size.z) + 64);
-
-    for (uint i = 0u; i < maxSteps; ++i) {
-        r.steps++;
-        bool empty;
-        uint material = 0u;
-        if (level >= 0) {
-            empty = octreeCount(level, voxel) == 0u;
-        } else {
-            material = imageLoad(worldVolume, voxel).r;
-            empty = material == 0u;
-        }
-        if (!empty) {
-            if (level >= 0) {
-                // Descend one level without moving along the ray. (Jumping straight to the leaf was
-                // measured: more iterations, since the climb rule then re-tests the levels above.)
-                level--;
-                continue;
-            }
-            r.hit = true;
-            r.t = t;
-            r.voxel = voxel;
-            r.previous = previous;
-            r.axis = axis;
-            r.material = material;
-            return r;
-        }
-        // Leave the empty cell of this level.
-        int shift = level < 0 ? 0 : leafShift + level;
-        ivec3 cellMin = (voxel >> shift) << shift;
-        ivec3 cellMax = cellMin + ((1 << shift) - 1);
-        vec3 face = vec3(mix(cellMin, cellMax + 1, positive));
-        vec3 tFace = (face - o) * invD;
-        axis = tFace.x <= tFace.y ? (tFace.x <= tFace.z ? 0 : 2) : (tFace.y <= tFace.z ? 1 : 2);
-        t = max(t, tFace[axis]);
-        if (t > tEnd) return r;
-        ivec3 next = clamp(ivec3(floor(o + d * t)), cellMin, cellMax);
-        next[axis] = positive[axis] ? cellMax[axis] + 1 : cellMin[axis] - 1;
-        if (next[axis] < 0 || next[axis] >= size[axis]) return r;
-        if (useOctree) {
-            // Climb to the coarsest level whose cell changed: it may be empty as a whole.
-            ivec3 changed = voxel ^ next;
-            int msb = findMSB(changed.x | changed.y | changed.z);
-            level = min(max(level, msb - leafShift), topLevel);
-        }
-        // Cells left at coarse levels are empty, so the voxel before `next` on the exit axis is empty.
-        previous = next;
-        previous[axis] -= stepDir[axis];
-        voxel = next;
-    }
-    return r;
-}
+#define TRACE_FUNCTION traceVolume
+#define TRACE_EXTRA_PARAMS
+#define TRACE_SIZE OCTREE.volume.xyz
+#define TRACE_LEVELS OCTREE.volume.w
+#define TRACE_LEAF_SHIFT OCTREE.leaf.x
+#define TRACE_START_LEVEL OCTREE.leaf.z
+#define TRACE_COUNT(level, voxel) octreeCount(level, voxel)
+// The raycaster reads the world through the texture path (sampled image); edit and pick passes
+// through a storage image.
+#ifndef WORLD_VOXEL
+#define WORLD_VOXEL(voxel) imageLoad(worldVolume, voxel).r
+#endif
+#define TRACE_VOXEL(voxel) WORLD_VOXEL(voxel)
+#include "traversal_body.glsl"
 
 vec3 faceNormal(TraceResult r, vec3 d)
 {

@@ -5,16 +5,23 @@
 // capsule boundaries, region uploads, and WorldSimulation's timed edits.
 #include <bit>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <random>
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "core/log.h"
 #include "edit/edit_queue.h"
+#include "edit/falling_voxels.h"
 #include "edit/gpu_edit_support.h"
 #include "edit/gpu_editor.h"
+#include "edit/picker.h"
 #include "edit/simulation.h"
 #include "gpu_test_support.h"
 #include "render/gpu_world.h"
@@ -396,6 +403,132 @@ TEST_F(GpuTest, EntityTargetedEditIsAnError)
         EXPECT_NE(std::string(e.what()).find("entity targets need the entity system"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("edits[0]"), std::string::npos) << e.what();
     }
+}
+
+// ---------------------------------------------------------------- the tools, end to end
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+    int status;
+    std::string out, err;
+};
+
+ToolRun runTool(const std::string& args, const fs::path& dir)
+{
+    const fs::path outFile = dir / "stdout.txt", errFile = dir / "stderr.txt";
+    const std::string command = std::string("VOXEL_VALIDATION=1 ") + VOXEL_TOOL_PATH + " " + args + " >" + outFile.string() + " 2>" + errFile.string();
+    const int status = std::system(command.c_str());
+    auto slurp = [](const fs::path& p) {
+        std::ifstream in(p);
+        return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    };
+    return {status, slurp(outFile), slurp(errFile)};
+}
+
+class CliEditTools : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        dir = fs::temp_directory_path() / ("voxel-edit-cli-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+    }
+    void TearDown() override { fs::remove_all(dir); }
+    fs::path write(const std::string& name, const std::string& text)
+    {
+        std::ofstream(dir / name) << text;
+        return dir / name;
+    }
+    fs::path dir;
+};
+
+const char* kSandScene = R"({
+  "world": {"size": [40, 40, 36], "generator": "empty"},
+  "entities": [{"name": "crate", "shape": {"box": {"size": [4, 5, 6]}}, "material": 1, "position": [10, 30, 10]}],
+  "edits": [{"frame": 0, "op": "fill_box", "min": [0, 0, 0], "max": [40, 3, 36], "material": 1},
+            {"frame": 0, "op": "fill_box", "min": [16, 20, 14], "max": [22, 34, 20], "material": 5},
+            {"frame": 6, "op": "carve_sphere", "center": [19, 3, 17], "radius": 4.5},
+            {"frame": 9, "op": "fill_sphere", "center": [30, 30, 30], "radius": 2.5, "material": 5}]
+})";
+
+// The scene's world after `frames` frames, by the CPU references (applyEdit, fallingTickCpu).
+VoxelVolume cpuFrames(const Scene& scene, int frames)
+{
+    VoxelVolume world(scene.world.size);
+    const Palette palette = scene.palette();
+    for (int f = 0; f < frames; ++f) {
+        for (const EditDesc& e : scene.edits)
+            if (e.frame == f) applyEdit(world, e.command);
+        fallingTickCpu(world, palette, uint32_t(f));
+    }
+    return world;
+}
+
+TEST_F(CliEditTools, SimulateWritesTheStateOfTheWorld)
+{
+    const fs::path scenePath = write("sand.json", kSandScene);
+    const Scene scene = loadScene(scenePath);
+    const fs::path out = dir / "state.json";
+    ToolRun run = runTool(concat("simulate ", scenePath.string(), " --steps 40 --out ", out.string()), dir);
+    ASSERT_EQ(run.status, 0) << run.err;
+    std::ifstream in(out);
+    const nlohmann::json state = nlohmann::json::parse(in);
+    EXPECT_EQ(state["steps"], 40);
+    EXPECT_EQ(state["world"]["solid_voxels"].get<uint64_t>(), cpuFrames(scene, 40).solidCount());
+    ASSERT_EQ(state["entities"].size(), 1u);
+    EXPECT_EQ(state["entities"][0]["name"], "crate");
+    EXPECT_EQ(state["entities"][0]["voxel_count"], 120);
+    EXPECT_EQ(state["entities"][0]["rotation"], nlohmann::json::array({1.0, 0.0, 0.0, 0.0}));
+    for (const char* key : {"position", "velocity", "angular_velocity", "mass", "asleep"}) EXPECT_TRUE(state["entities"][0].contains(key)) << key;
+    size_t files = 0;
+    for (const auto& entry : fs::directory_iterator(dir)) files += entry.path().filename().string().find("state") != std::string::npos;
+    EXPECT_EQ(files, 1u) << "a temporary file was left behind";
+}
+
+TEST_F(CliEditTools, PickReportsTheVoxelOfTheSimulatedWorld)
+{
+    const fs::path scenePath = write("sand.json", kSandScene);
+    const Scene scene = loadScene(scenePath);
+    const VoxelVolume world = cpuFrames(scene, 12);
+    for (const char* mode : {"", " --cpu"}) {
+        ToolRun run = runTool(concat("pick ", scenePath.string(), " --origin 19.5,39,17.25 --dir 0.01,-1,0.02 --frames 12 --json", mode), dir);
+        ASSERT_EQ(run.status, 0) << run.err;
+        const nlohmann::json hit = nlohmann::json::parse(run.out);
+        PickResult cpu = pickCpu(world, {19.5, 39.0, 17.25}, {0.01, -1.0, 0.02});
+        ASSERT_TRUE(cpu.hit);
+        ASSERT_TRUE(hit["hit"].get<bool>()) << run.out;
+        EXPECT_EQ(hit["voxel"], nlohmann::json::array({cpu.voxel.x, cpu.voxel.y, cpu.voxel.z})) << mode;
+        EXPECT_EQ(hit["normal"], nlohmann::json::array({cpu.normal.x, cpu.normal.y, cpu.normal.z})) << mode;
+        EXPECT_NEAR(hit["distance"].get<double>(), cpu.distance, 1e-3) << mode;
+    }
+    ToolRun miss = runTool(concat("pick ", scenePath.string(), " --origin 5,39,5 --dir 0,1,0"), dir);
+    ASSERT_EQ(miss.status, 0) << miss.err;
+    EXPECT_EQ(miss.out, "miss\n");
+}
+
+TEST_F(CliEditTools, BadInputIsOneLineAndWritesNothing)
+{
+    const fs::path scenePath = write("sand.json", kSandScene);
+    const fs::path out = dir / "state.json";
+    for (const std::string& args : {concat("simulate ", scenePath.string(), " --steps 3"), concat("simulate ", scenePath.string(), " --steps -2 --out ", out.string()),
+                                    concat("simulate ", (dir / "missing.json").string(), " --steps 3 --out ", out.string()),
+                                    concat("pick ", scenePath.string(), " --origin 1,2 --dir 0,1,0"), concat("pick ", scenePath.string(), " --origin 1,2,3 --dir 0,0,0"),
+                                    concat("pick ", scenePath.string(), " --origin 1,2,3 --dir a,b,c"), concat("pick ", scenePath.string(), " --dir 0,1,0")}) {
+        ToolRun run = runTool(args, dir);
+        EXPECT_NE(run.status, 0) << args;
+        EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << args << ": " << run.err;
+    }
+    EXPECT_FALSE(fs::exists(out));
+    const fs::path entityScene = write("entity.json", R"({
+      "world": {"size": [16, 16, 16], "generator": "empty"},
+      "entities": [{"name": "crate", "shape": {"box": {"size": [4, 4, 4]}}, "material": 1, "position": [8, 8, 8]}],
+      "edits": [{"frame": 0, "target": "crate", "op": "carve_sphere", "center": [2, 2, 2], "radius": 1}]
+    })");
+    ToolRun run = runTool(concat("simulate ", entityScene.string(), " --steps 2 --out ", out.string()), dir);
+    EXPECT_NE(run.status, 0);
+    EXPECT_NE(run.err.find("entity targets need the entity system"), std::string::npos) << run.err;
+    EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(EditQueue, KeepsOrderPerTarget)

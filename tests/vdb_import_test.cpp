@@ -11,10 +11,13 @@
 #include <random>
 #include <sstream>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "core/error.h"
+#include "io/native_volume.h"
 #include "io/vdb_import.h"
+#include "io/vdb_layout.h"
 
 namespace voxel {
 namespace {
@@ -242,6 +245,47 @@ TEST(VdbImport, HalfFloatAndCompressionVariantsAgree)
     // Half precision may flip voxels whose distance rounds across zero; there are none here.
     EXPECT_EQ(plain.volume.data(), half.volume.data());
     EXPECT_EQ(plain.solidVoxels, 2969u);
+}
+
+TEST(VdbImport, InstancedGridSharesItsParentsTree)
+{
+    // OpenVDB writes a grid whose tree another grid already holds as an "instance": a descriptor naming
+    // the parent, then only compression flags, metadata and transform. No shared file has one, so one is
+    // spliced here after the grid of a single-grid file.
+    const std::string bytes = readBytes(kAssets / "generated" / "ls_sphere_r1_d24_uncompressed.vdb");
+    const vdb::FileLayout layout = vdb::parseLayout(bytes, "sphere.vdb");
+    ASSERT_EQ(layout.grids.size(), 1u);
+    const vdb::GridLayout& parent = layout.grids[0];
+    const size_t descriptorEnd =
+        parent.begin + 12 + parent.uniqueName.size() + parent.storedType.size() + parent.instanceParent.size() + 24;
+    const size_t transformEnd = size_t(parent.transform.data() - bytes.data()) + parent.transform.size();
+
+    std::string file = bytes.substr(0, parent.end);
+    const int32_t two = 2;
+    std::memcpy(file.data() + parent.begin - 4, &two, 4); // the grid count precedes the first descriptor
+    auto putString = [&](const std::string& text) {
+        const uint32_t n = uint32_t(text.size());
+        file.append(reinterpret_cast<const char*>(&n), 4);
+        file.append(text);
+    };
+    putString("copy");
+    putString(parent.storedType);
+    putString(parent.uniqueName);
+    const int64_t gridPos = int64_t(file.size() + 24), blockPos = 0,
+                  endPos = gridPos + int64_t(transformEnd - descriptorEnd);
+    for (int64_t offset : {gridPos, blockPos, endPos}) file.append(reinterpret_cast<const char*>(&offset), 8);
+    file.append(bytes, descriptorEnd, transformEnd - descriptorEnd); // compression, metadata, transform
+
+    const VdbFileInfo info = inspectVdbBytes(file, "instanced.vdb");
+    ASSERT_EQ(info.grids.size(), 2u);
+    EXPECT_EQ(info.grids[1].name, "copy");
+    EXPECT_EQ(info.grids[1].activeVoxels, info.grids[0].activeVoxels);
+    VdbImportOptions options;
+    options.grid = "copy";
+    const VdbImportResult copy = importVdbBytes(file, "instanced.vdb", options);
+    EXPECT_EQ(copy.gridIndex, 1);
+    EXPECT_EQ(copy.volume.data(), importVdbBytes(file, "instanced.vdb").volume.data());
+    EXPECT_EQ(copy.solidVoxels, 2969u);
 }
 
 TEST(VdbImport, GridSelection)
@@ -631,6 +675,22 @@ TEST(VdbBadInput, HostileCountsAndSizes)
     expectBad(patched(good.size() - 4, 0xFFFFFFFFu), "truncated or corrupt"); // root child count
 }
 
+TEST(VdbBadInput, SingularTransformIsReportedNotThrown)
+{
+    // Found by the fuzzer: a zero scale made OpenVDB throw from inside the grid description.
+    std::string bytes = readBytes(kAssets / "gaffer_arnold_fog_sphere_v3.0.vdb");
+    const std::string mapName = "UniformScaleTranslateMap";
+    const size_t at = bytes.find(mapName);
+    ASSERT_NE(at, std::string::npos);
+    std::fill(bytes.begin() + long(at + mapName.size()), bytes.begin() + long(at + mapName.size() + 6 * 24), '\0');
+    VdbFileInfo info;
+    ASSERT_NO_THROW(info = inspectVdbBytes(bytes, "singular.vdb"));
+    ASSERT_EQ(info.grids.size(), 1u);
+    EXPECT_FALSE(info.grids[0].importable);
+    EXPECT_NE(info.grids[0].transform.find("unusable"), std::string::npos) << info.grids[0].transform;
+    expectBad(bytes, "transform");
+}
+
 TEST(VdbBadInput, RandomDamageNeverCrashes)
 {
     // Most flips land in compressed values and are caught by blosc or the layout walk; some are harmless.
@@ -654,6 +714,66 @@ TEST(VdbBadInput, RandomDamageNeverCrashes)
         }
     }
 }
+
+#ifdef VOXEL_TOOL_PATH
+
+struct ToolRun {
+    int status = -1;
+    std::string out, err;
+};
+
+ToolRun runTool(const std::string& args, const std::filesystem::path& dir)
+{
+    const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const std::string command = std::string(VOXEL_TOOL_PATH) + " " + args + " > " + out.string() + " 2> " + err.string();
+    const int raw = std::system(command.c_str());
+    ToolRun run;
+    run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    run.out = readBytes(out);
+    run.err = readBytes(err);
+    return run;
+}
+
+TEST(VoxelCli, InfoAndImport)
+{
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("voxel-cli-test-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const std::string assets = kAssets.string() + "/";
+
+    ToolRun info = runTool("info " + assets + "usd_densityAndHeat_2grids_v5.2.vdb", dir);
+    EXPECT_EQ(info.status, 0) << info.err;
+    EXPECT_NE(info.out.find("active voxels:   6124"), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find("[1, 1, 31] -> [23, 23, 72]"), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find("\"heat\""), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find("voxel size:      [0.703377, 0.703377, 0.716455]"), std::string::npos) << info.out;
+
+    const std::string vvol = (dir / "sphere.vvol").string();
+    ToolRun import = runTool("import " + assets + "gaffer_ls_sphere_v1.1_half.vdb --out " + vvol, dir);
+    EXPECT_EQ(import.status, 0) << import.err;
+    EXPECT_EQ(import.err, ""); // no progress line when stderr is not a terminal
+    EXPECT_EQ(readNativeVolume(vvol).solidCount(), 903939u);
+    ToolRun nativeInfo = runTool("info " + vvol, dir);
+    EXPECT_EQ(nativeInfo.status, 0);
+    EXPECT_NE(nativeInfo.out.find("119 x 119 x 119 voxels, 903939 solid"), std::string::npos) << nativeInfo.out;
+
+    EXPECT_EQ(runTool("info --help", dir).status, 0);
+    EXPECT_EQ(runTool("import --help", dir).status, 0);
+    for (const std::string& bad : {"import " + assets + "gaffer_points_ptdata_v3.3.vdb --grid points --out " + vvol,
+                                   "import " + assets + "gaffer_ls_sphere_v1.1_half.vdb",
+                                   "import " + assets + "gaffer_ls_sphere_v1.1_half.vdb --out " + vvol + " --bogus",
+                                   "import " + assets + "gaffer_ls_sphere_v1.1_half.vdb --out " + vvol + " --max-voxels 10",
+                                   "info " + assets + "SOURCES.md", "info " + assets + "missing.vdb"}) {
+        SCOPED_TRACE(bad);
+        const ToolRun run = runTool(bad, dir);
+        EXPECT_NE(run.status, 0);
+        EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    }
+    // The failed imports above left the earlier output as it was.
+    EXPECT_EQ(readNativeVolume(vvol).solidCount(), 903939u);
+    std::filesystem::remove_all(dir);
+}
+
+#endif
 
 #else // no OpenVDB in this build
 

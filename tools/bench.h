@@ -4,6 +4,10 @@
 #include <string>
 #include <vector>
 
+namespace voxel::gpu {
+class Context;
+}
+
 namespace voxel::tools {
 
 struct BenchRow {
@@ -23,5 +27,6 @@ struct BenchOptions {
 // Suites implemented in their own files.
 void benchImport(const BenchOptions& options, std::vector<BenchRow>& rows); // tools/bench_import.cpp
 void benchEcs(const BenchOptions& options, std::vector<BenchRow>& rows);    // tools/bench_ecs.cpp
+void benchEdit(gpu::Context& context, const BenchOptions& options, std::vector<BenchRow>& rows); // tools/bench_edit.cpp
 
 } // namespace voxel::tools

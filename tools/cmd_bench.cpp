@@ -8,17 +8,23 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "gpu/context.h"
+#include "render/gpu_entities.h"
 #include "render/gpu_world.h"
 #include "render/renderer.h"
 #include "tools/bench.h"
 #include "tools/commands.h"
 #include "voxel/generators.h"
+#include "voxel/shapes.h"
+
+#include <glm/gtc/quaternion.hpp>
+#include <cmath>
+#include <random>
 
 namespace voxel::tools {
 namespace {
 
 const char* kBenchUsage =
-    "usage: voxel bench [--json] [--quick] [--only render,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
+    "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n";
 
@@ -95,6 +101,67 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
     }
 }
 
+// 512^3 thesis world plus N rotated entities scattered over the hills, shadows on. The fixed-coverage
+// series keeps the entities' total screen area roughly constant (edge ~ 1/sqrt(count)) while their
+// number grows, to show the cost of the BVH itself.
+void benchEntities(gpu::Context& context, const BenchOptions& options, int frames, std::vector<BenchRow>& rows)
+{
+    int n = options.worldSize;
+    VoxelVolume world({n, n, n});
+    generateThesisScene(world);
+    Palette palette;
+    for (auto& m : palette.materials) m.color = glm::vec3(0.7f);
+    palette.materials[3].reflect = 0.8f;
+    GpuWorld gpuWorld(context, {world.size(), 8, false});
+    gpuWorld.upload(world);
+    gpuWorld.uploadPalette(palette);
+    Camera camera = thesisCamera(n);
+    std::vector<glm::ivec2> sizes = {{1920, 1080}, {3840, 2160}};
+    std::vector<int> counts = {10, 100, 1000, 10000};
+    if (options.quick) {
+        sizes = {{640, 360}};
+        counts = {10, 100};
+    }
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::normal_distribution<float> g(0.0f, 1.0f);
+    for (int series = 0; series < 2; ++series)
+    for (int count : counts) {
+        bool fixedCoverage = series == 1;
+        GpuEntityPool pool(context, {512u << 20, 16u << 20, uint32_t(count) + 16, 8});
+        for (int i = 0; i < count; ++i) {
+            int edge = 16 << (i % 3); // 16, 32, 64
+            if (count >= 1000) edge = 32;
+            // Fixed coverage: count * edge^2 constant (100 entities of 32^3).
+            if (fixedCoverage) edge = std::max(4, int(32.0 * std::sqrt(100.0 / count)));
+            if (options.quick) edge = fixedCoverage ? std::max(2, int(8.0 * std::sqrt(10.0 / count))) : 8;
+            VoxelVolume v = (i % 2) ? makeSphereVolume(edge * 0.5f, MaterialId(2 + i % 4)) : makeBoxVolume({edge, edge / 2, edge}, MaterialId(2 + i % 4));
+            auto h = pool.add(v);
+            glm::vec3 p(u(rng) * float(n), float(n) * (0.35f + 0.3f * u(rng)), u(rng) * float(n));
+            pool.setTransform(h, p, glm::normalize(glm::quat(g(rng), g(rng), g(rng), g(rng))));
+        }
+        pool.commit();
+        for (glm::ivec2 size : sizes) {
+            Renderer renderer(context, size.x, size.y);
+            for (int reflections : {0, 1}) {
+                RenderSettings s;
+                s.width = size.x;
+                s.height = size.y;
+                s.reflections = reflections;
+                s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
+                renderer.render(gpuWorld, &pool, camera, s);
+                std::vector<double> ms;
+                for (int f = 0; f < frames; ++f) ms.push_back(renderer.render(gpuWorld, &pool, camera, s).raycastMs);
+                double m = median(ms);
+                if (fixedCoverage && reflections) continue;
+                rows.push_back({"entities", concat(count, " entities ", fixedCoverage ? "fixed coverage " : "", reflections ? "shadows+reflection " : "shadows ", size.x, "x", size.y), m, "ms",
+                                concat(fixedCoverage ? "edge ~ 1/sqrt(count)" : count >= 1000 ? "32^3" : "16^3..64^3", " rotated entities, thesis world ", n, "^3; ",
+                                       double(size.x) * size.y / (m * 1e-3) / 1e9, " G primary rays/s")});
+            }
+        }
+    }
+}
+
 void printTable(const std::vector<BenchRow>& rows, const std::string& device)
 {
     std::printf("device: %s\n", device.c_str());
@@ -153,6 +220,20 @@ int runBench(const Args& args)
         gpu::Context context(desc);
         device = context.deviceName();
         benchRender(context, options, frames, rows);
+    }
+    if (wanted("entities")) {
+        gpu::ContextDesc desc;
+        desc.device = flagValue(args, "--device");
+        gpu::Context context(desc);
+        device = context.deviceName();
+        benchEntities(context, options, frames, rows);
+    }
+    if (wanted("edit")) {
+        gpu::ContextDesc desc;
+        desc.device = flagValue(args, "--device");
+        gpu::Context context(desc);
+        device = context.deviceName();
+        benchEdit(context, options, rows);
     }
     if (wanted("import")) benchImport(options, rows);
     if (wanted("ecs")) benchEcs(options, rows);

@@ -9,6 +9,7 @@
 #include "edit/gpu_edit_support.h"
 #include "edit_types.h"
 #include "shaders/falling_compact_comp.h"
+#include "shaders/falling_finish_comp.h"
 #include "shaders/falling_seed_comp.h"
 #include "shaders/falling_tick_comp.h"
 
@@ -16,6 +17,10 @@ namespace voxel {
 namespace {
 
 struct CompactPush {
+    glm::ivec4 grid;
+};
+
+struct FinishPush {
     glm::ivec4 grid;
 };
 
@@ -40,28 +45,38 @@ FallingVoxels::FallingVoxels(gpu::Context& context, GpuWorld& world) : context_(
     pending_ = gpu::Buffer(context, {maskBytes, kStorage, gpu::MemoryUsage::DeviceLocal, "falling pending bricks"});
     scheduled_ = gpu::Buffer(context, {maskBytes, kStorage, gpu::MemoryUsage::DeviceLocal, "falling scheduled bricks"});
     list_ = gpu::Buffer(context, {VkDeviceSize(brickCount_) * sizeof(uint32_t), kStorage, gpu::MemoryUsage::DeviceLocal, "falling brick list"});
-    args_ = gpu::Buffer(context, {4 * sizeof(uint32_t), kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, gpu::MemoryUsage::DeviceLocal, "falling dispatch"});
-    stats_ = gpu::Buffer(context, {(FALLING_STAT_WORDS + 1) * sizeof(uint32_t), kStorage, gpu::MemoryUsage::HostVisible, "falling stats"});
+    args_ = gpu::Buffer(context, {FALLING_ARG_WORDS * sizeof(uint32_t), kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, gpu::MemoryUsage::DeviceLocal,
+                                  "falling dispatch"});
+    // Per list slot: the net change and counts of its brick; falling_finish.comp clears what it read.
+    slotSums_ = gpu::Buffer(context, {VkDeviceSize(brickCount_) * 2 * sizeof(uint32_t), kStorage, gpu::MemoryUsage::DeviceLocal, "falling brick sums"});
+    // Counters add up in device memory (atomics over the bus would be slow) and are copied back once.
+    stats_ = gpu::Buffer(context, {(FALLING_STAT_WORDS + 1) * sizeof(uint32_t), kStorage, gpu::MemoryUsage::DeviceLocal, "falling stats"});
+    statsHost_ = gpu::Buffer(context, {(FALLING_STAT_WORDS + 1) * sizeof(uint32_t), kStorage, gpu::MemoryUsage::HostVisible, "falling stats readback"});
     std::vector<uint32_t> zeros((brickCount_ + 31) / 32, 0u);
     pending_.upload(zeros.data(), maskBytes);
     scheduled_.upload(zeros.data(), maskBytes);
-    std::memset(stats_.mapped(), 0, stats_.size());
+    std::vector<uint32_t> zeroSums(size_t(brickCount_) * 2, 0u);
+    slotSums_.upload(zeroSums.data(), zeroSums.size() * sizeof(uint32_t));
+    std::memset(statsHost_.mapped(), 0, statsHost_.size());
 
     using T = VkDescriptorType;
     const T sb = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, si = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, ub = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     compact_ = gpu::ComputePipeline(context, {spirv_falling_compact, {sb, sb, sb, sb}, sizeof(CompactPush), "falling compact"});
-    tick_pipeline_ = gpu::ComputePipeline(context, {spirv_falling_tick, {si, si, sb, ub, sb, sb, sb, sb, sb}, sizeof(Push), "falling tick"});
+    tickPipeline_ = gpu::ComputePipeline(context, {spirv_falling_tick, {si, si, sb, ub, sb, sb, sb, sb, sb, sb}, sizeof(Push), "falling tick"});
+    finish_ = gpu::ComputePipeline(context, {spirv_falling_finish, {sb, sb, sb, sb, ub, sb, sb}, sizeof(FinishPush), "falling finish"});
     seed_ = gpu::ComputePipeline(context, {spirv_falling_seed, {si, sb}, sizeof(SeedPush), "falling seed"});
     compactSet_ = gpu::DescriptorSet(context, compact_);
     compactSet_.bind(0, pending_).bind(1, scheduled_).bind(2, list_).bind(3, args_);
+    finishSet_ = gpu::DescriptorSet(context, finish_);
+    finishSet_.bind(0, list_).bind(1, args_).bind(2, slotSums_).bind(3, world.octreeCounts()).bind(4, info_).bind(5, pending_).bind(6, stats_);
     images_[0] = &world.current();
     images_[1] = &world.next();
     for (int parity = 0; parity < 2; ++parity) {
         gpu::Image& oldImage = *images_[size_t(parity)];
         gpu::Image& newImage = *images_[size_t(1 - parity)];
-        tickSets_[size_t(parity)] = gpu::DescriptorSet(context, tick_pipeline_);
+        tickSets_[size_t(parity)] = gpu::DescriptorSet(context, tickPipeline_);
         tickSets_[size_t(parity)].bind(0, oldImage).bind(1, newImage).bind(2, world.octreeCounts()).bind(3, info_).bind(4, scheduled_)
-            .bind(5, pending_).bind(6, list_).bind(7, args_).bind(8, stats_);
+            .bind(5, pending_).bind(6, list_).bind(7, args_).bind(8, stats_).bind(9, slotSums_);
         seedSets_[size_t(parity)] = gpu::DescriptorSet(context, seed_);
         seedSets_[size_t(parity)].bind(0, oldImage).bind(1, pending_);
     }
@@ -86,7 +101,7 @@ void FallingVoxels::recordTick(VkCommandBuffer cmd)
 {
     lastTick_ = tick_;
     if (!anyFalling()) {
-        std::memset(stats_.mapped(), 0, stats_.size());
+        std::memset(statsHost_.mapped(), 0, statsHost_.size());
         ++tick_;
         return;
     }
@@ -100,7 +115,7 @@ void FallingVoxels::recordTick(VkCommandBuffer cmd)
         vkCmdDispatch(cmd, uint32_t(grid_.x), uint32_t(grid_.y), uint32_t(grid_.z));
         wakeAll_ = false;
     }
-    const uint32_t initialArgs[4] = {0u, 1u, 1u, 0u};
+    const uint32_t initialArgs[FALLING_ARG_WORDS] = {0u, 1u, 1u, 0u, 0u, 1u, 1u, 0u};
     vkCmdUpdateBuffer(cmd, args_.handle(), 0, sizeof(initialArgs), initialArgs);
     vkCmdFillBuffer(cmd, stats_.handle(), 0, VK_WHOLE_SIZE, 0u);
     gpu::computeBarrier(cmd);
@@ -115,13 +130,20 @@ void FallingVoxels::recordTick(VkCommandBuffer cmd)
     edit_gpu::indirectBarrier(cmd);
 
     Push push{{fallingWords[0], fallingWords[1]}, glm::ivec4(grid_, 0), glm::uvec4(tick_, 0u, 0u, 0u)};
-    tick_pipeline_.bind(cmd, tickSets_[size_t(parity)].handle());
-    tick_pipeline_.pushConstants(cmd, &push, sizeof(push));
+    tickPipeline_.bind(cmd, tickSets_[size_t(parity)].handle());
+    tickPipeline_.pushConstants(cmd, &push, sizeof(push));
     vkCmdDispatchIndirect(cmd, args_.handle(), 0);
+    gpu::computeBarrier(cmd);
+    FinishPush finishPush{glm::ivec4(grid_, 0)};
+    finish_.bind(cmd, finishSet_.handle());
+    finish_.pushConstants(cmd, &finishPush, sizeof(finishPush));
+    vkCmdDispatchIndirect(cmd, args_.handle(), FALLING_ARG_FINISH_GROUPS * sizeof(uint32_t));
     gpu::computeBarrier(cmd);
     VkBufferCopy copy{FALLING_ARG_COUNT * sizeof(uint32_t), FALLING_STAT_WORDS * sizeof(uint32_t), sizeof(uint32_t)};
     vkCmdCopyBuffer(cmd, args_.handle(), stats_.handle(), 1, &copy);
     gpu::computeBarrier(cmd);
+    VkBufferCopy readback{0, 0, stats_.size()};
+    vkCmdCopyBuffer(cmd, stats_.handle(), statsHost_.handle(), 1, &readback);
     edit_gpu::hostReadBarrier(cmd);
     world_.swap();
     ++tick_;
@@ -135,7 +157,7 @@ FallingStats FallingVoxels::tick()
 
 FallingStats FallingVoxels::lastStats() const
 {
-    const uint32_t* words = static_cast<const uint32_t*>(stats_.mapped());
+    const uint32_t* words = static_cast<const uint32_t*>(statsHost_.mapped());
     FallingStats stats;
     stats.tick = lastTick_;
     stats.movedVoxels = words[FALLING_STAT_MOVED];
@@ -152,7 +174,7 @@ uint32_t FallingVoxels::pendingBrickCount() const
     return count;
 }
 
-size_t FallingVoxels::deviceBytes() const { return size_t(pending_.size() + scheduled_.size() + list_.size() + args_.size() + stats_.size()); }
+size_t FallingVoxels::deviceBytes() const { return size_t(pending_.size() + scheduled_.size() + list_.size() + args_.size() + slotSums_.size() + stats_.size()); }
 
 // ---------------------------------------------------------------- CPU reference
 

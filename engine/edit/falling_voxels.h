@@ -58,9 +58,9 @@ private:
     glm::ivec3 grid_{0};
     uint32_t brickCount_ = 0;
     std::array<uint32_t, 8> falling_{};
-    gpu::Buffer info_, pending_, scheduled_, list_, args_, stats_;
-    gpu::ComputePipeline compact_, tick_pipeline_, seed_;
-    gpu::DescriptorSet compactSet_;
+    gpu::Buffer info_, pending_, scheduled_, list_, args_, slotSums_, stats_, statsHost_;
+    gpu::ComputePipeline compact_, tickPipeline_, finish_, seed_;
+    gpu::DescriptorSet compactSet_, finishSet_;
     std::array<gpu::DescriptorSet, 2> tickSets_, seedSets_;
     std::array<gpu::Image*, 2> images_{};
     uint32_t tick_ = 0;

@@ -41,7 +41,19 @@ bool ensureHostBuffer(gpu::Context& context, gpu::Buffer& buffer, VkDeviceSize b
     if (buffer && buffer.size() >= bytes) return false;
     VkDeviceSize size = buffer ? buffer.size() : 256;
     while (size < bytes) size *= 2;
-    buffer = gpu::Buffer(context, {size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryUsage::HostVisible, name});
+    buffer = gpu::Buffer(context, {size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                   gpu::MemoryUsage::HostVisible, name});
+    return true;
+}
+
+bool ensureDeviceBuffer(gpu::Context& context, gpu::Buffer& buffer, VkDeviceSize bytes, const char* name)
+{
+    bytes = std::max<VkDeviceSize>(bytes, 256);
+    if (buffer && buffer.size() >= bytes) return false;
+    VkDeviceSize size = buffer ? buffer.size() : 256;
+    while (size < bytes) size *= 2;
+    buffer = gpu::Buffer(context, {size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                   gpu::MemoryUsage::DeviceLocal, name});
     return true;
 }
 

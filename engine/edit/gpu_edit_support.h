@@ -19,6 +19,9 @@ void hostReadBarrier(VkCommandBuffer cmd);
 // true when it was reallocated (descriptor sets naming it must be rebuilt).
 bool ensureHostBuffer(gpu::Context& context, gpu::Buffer& buffer, VkDeviceSize bytes, const char* name);
 
+// The same for a device-local storage buffer (transfer source and destination too).
+bool ensureDeviceBuffer(gpu::Context& context, gpu::Buffer& buffer, VkDeviceSize bytes, const char* name);
+
 // Throws Error naming `what` unless the device offers 64-bit integers in shaders (enabled by the
 // context when supported) and subgroup arithmetic in compute shaders.
 void requireEditFeatures(gpu::Context& context, const char* what);

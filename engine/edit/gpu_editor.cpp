@@ -11,6 +11,7 @@
 #include "edit/gpu_edit_support.h"
 #include "edit_types.h"
 #include "shaders/edit_apply_comp.h"
+#include "shaders/edit_finish_comp.h"
 
 namespace voxel {
 namespace {
@@ -78,11 +79,10 @@ GpuEditor::GpuEditor(gpu::Context& context, GpuWorld& world, gpu::Buffer* activi
     brickGrid_ = (world.size() + (EDIT_BRICK - 1)) / EDIT_BRICK;
     info_ = edit_gpu::makeOctreeInfoBuffer(context, world);
     dummyActivity_ = gpu::Buffer(context, {16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, gpu::MemoryUsage::DeviceLocal, "edit activity (unused)"});
-    std::vector<VkDescriptorType> bindings = {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                              VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                              VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                              VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
-    pipeline_ = gpu::ComputePipeline(context, {spirv_edit_apply, bindings, sizeof(EditPush), "edit apply"});
+    using T = VkDescriptorType;
+    const T si = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, sb = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, ub = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    pipeline_ = gpu::ComputePipeline(context, {spirv_edit_apply, {si, si, sb, ub, sb, sb, sb, sb, sb}, sizeof(EditPush), "edit apply"});
+    finish_ = gpu::ComputePipeline(context, {spirv_edit_finish, {sb, sb, sb, ub, sb, sb}, sizeof(EditPush), "edit finish"});
     // Parity 0: the image current now is current; parity 1 after a swap. A single-buffered world
     // binds its one image twice and never writes the second binding.
     images_[0] = &world.current();
@@ -96,9 +96,12 @@ void GpuEditor::bindSlot(Slot& slot)
         gpu::Image& next = *images_[size_t(1 - parity)];
         gpu::DescriptorSet set(context_, pipeline_);
         set.bind(0, current).bind(1, next).bind(2, world_.octreeCounts()).bind(3, info_).bind(4, slot.edits).bind(5, slot.bricks)
-            .bind(6, slot.indices).bind(7, slot.regionData).bind(8, activity_ ? *activity_ : dummyActivity_).bind(9, slot.stats);
+            .bind(6, slot.indices).bind(7, slot.regionData).bind(8, slot.brickSums);
         slot.sets[size_t(parity)] = std::move(set);
     }
+    slot.finishSet = gpu::DescriptorSet(context_, finish_);
+    slot.finishSet.bind(0, slot.bricks).bind(1, slot.brickSums).bind(2, world_.octreeCounts()).bind(3, info_)
+        .bind(4, activity_ ? *activity_ : dummyActivity_).bind(5, slot.stats);
     slot.setsValid = true;
 }
 
@@ -109,6 +112,7 @@ void GpuEditor::recordBatch(VkCommandBuffer cmd, std::span<const EditCommand> ed
     nextSlot_ = (nextSlot_ + 1) % kSlots;
 
     const glm::ivec3 size = world_.size();
+    if (brickCounts_.empty()) brickCounts_.assign(size_t(brickGrid_.x) * size_t(brickGrid_.y) * size_t(brickGrid_.z), 0u);
     std::vector<gpu::GpuEdit> items;
     items.reserve(edits.size() + regions.size());
     std::vector<uint8_t> regionBytes;
@@ -132,8 +136,11 @@ void GpuEditor::recordBatch(VkCommandBuffer cmd, std::span<const EditCommand> ed
     }
     for (const RegionUpload& region : regions) {
         require(region.voxels != nullptr, "region upload: no voxels");
-        const glm::ivec3 lo = glm::clamp(region.origin, glm::ivec3(0), size);
-        const glm::ivec3 hi = glm::clamp(region.origin + region.voxels->size(), glm::ivec3(0), size);
+        glm::ivec3 lo, hi;
+        for (int a = 0; a < 3; ++a) { // in 64 bits: origin + size may overflow int
+            lo[a] = int(std::clamp<int64_t>(region.origin[a], 0, size[a]));
+            hi[a] = int(std::clamp<int64_t>(int64_t(region.origin[a]) + region.voxels->size()[a], 0, size[a]));
+        }
         const VoxelBox box{lo, hi};
         if (box.empty()) continue;
         gpu::GpuEdit g{};
@@ -150,39 +157,68 @@ void GpuEditor::recordBatch(VkCommandBuffer cmd, std::span<const EditCommand> ed
         items.push_back(g);
         addBricks(box, nullptr);
     }
-    // Pairs were produced item by item, so sorting by (brick, item) keeps each brick's edits in order.
-    if (!std::is_sorted(pairs_.begin(), pairs_.end())) std::sort(pairs_.begin(), pairs_.end());
-
-    std::vector<glm::uvec4> bricks;
-    std::vector<uint32_t> indices(pairs_.size());
-    for (size_t i = 0; i < pairs_.size(); ++i) {
-        const uint64_t brick = pairs_[i] >> 32;
-        indices[i] = uint32_t(pairs_[i] & 0xffffffffu);
-        if (i == 0 || (pairs_[i - 1] >> 32) != brick) {
-            const uint32_t x = uint32_t(brick % uint64_t(brickGrid_.x));
-            const uint32_t y = uint32_t((brick / uint64_t(brickGrid_.x)) % uint64_t(brickGrid_.y));
-            const uint32_t z = uint32_t(brick / (uint64_t(brickGrid_.x) * uint64_t(brickGrid_.y)));
-            bricks.push_back(glm::uvec4(x, y, z, uint32_t(i)));
-        }
+    // Group the (brick, item) pairs by brick with a counting sort over a dense per-brick table:
+    // O(pairs), and since pairs were produced item by item, each brick's edits stay in batch order.
+    // Bricks are listed in the order they were first touched (any order works).
+    std::vector<uint32_t> touched;
+    for (uint64_t pair : pairs_) {
+        const uint32_t brick = uint32_t(pair >> 32);
+        if (brickCounts_[brick]++ == 0) touched.push_back(brick);
     }
+    std::vector<glm::uvec4> bricks;
+    bricks.reserve(touched.size() + 1);
+    uint32_t running = 0;
+    for (uint32_t brick : touched) {
+        const uint32_t count = brickCounts_[brick];
+        brickCounts_[brick] = running; // becomes the brick's write cursor
+        const uint32_t x = brick % uint32_t(brickGrid_.x);
+        const uint32_t y = (brick / uint32_t(brickGrid_.x)) % uint32_t(brickGrid_.y);
+        const uint32_t z = brick / (uint32_t(brickGrid_.x) * uint32_t(brickGrid_.y));
+        bricks.push_back(glm::uvec4(x, y, z, running));
+        running += count;
+    }
+    std::vector<uint32_t> indices(pairs_.size());
+    for (uint64_t pair : pairs_) indices[brickCounts_[uint32_t(pair >> 32)]++] = uint32_t(pair & 0xffffffffu);
+    for (uint32_t brick : touched) brickCounts_[brick] = 0;
     const uint32_t brickCount = uint32_t(bricks.size());
     bricks.push_back(glm::uvec4(0u, 0u, 0u, uint32_t(indices.size()))); // sentinel
 
-    bool grown = false;
-    grown |= edit_gpu::ensureHostBuffer(context_, slot.edits, items.size() * sizeof(gpu::GpuEdit), "edit list");
-    grown |= edit_gpu::ensureHostBuffer(context_, slot.bricks, bricks.size() * sizeof(glm::uvec4), "edit bricks");
-    grown |= edit_gpu::ensureHostBuffer(context_, slot.indices, indices.size() * sizeof(uint32_t), "edit indices");
-    grown |= edit_gpu::ensureHostBuffer(context_, slot.regionData, regionBytes.size(), "edit regions");
-    grown |= edit_gpu::ensureHostBuffer(context_, slot.stats, EDIT_STAT_WORDS * sizeof(uint32_t), "edit stats");
-    if (grown || !slot.setsValid) bindSlot(slot);
-    if (!items.empty()) std::memcpy(slot.edits.mapped(), items.data(), items.size() * sizeof(gpu::GpuEdit));
-    std::memcpy(slot.bricks.mapped(), bricks.data(), bricks.size() * sizeof(glm::uvec4));
-    if (!indices.empty()) std::memcpy(slot.indices.mapped(), indices.data(), indices.size() * sizeof(uint32_t));
-    if (!regionBytes.empty()) std::memcpy(slot.regionData.mapped(), regionBytes.data(), regionBytes.size());
-    std::memset(slot.stats.mapped(), 0, EDIT_STAT_WORDS * sizeof(uint32_t));
     slot.commands = uint32_t(items.size());
     slot.bricksUsed = brickCount;
+    edit_gpu::ensureHostBuffer(context_, slot.statsHost, EDIT_STAT_WORDS * sizeof(uint32_t), "edit stats readback");
+    std::memset(slot.statsHost.mapped(), 0, EDIT_STAT_WORDS * sizeof(uint32_t));
     if (brickCount == 0) return;
+
+    struct Section {
+        const void* data;
+        VkDeviceSize bytes;
+        gpu::Buffer* target;
+        const char* name;
+    };
+    const Section sections[] = {{items.data(), items.size() * sizeof(gpu::GpuEdit), &slot.edits, "edit list"},
+                                {bricks.data(), bricks.size() * sizeof(glm::uvec4), &slot.bricks, "edit bricks"},
+                                {indices.data(), indices.size() * sizeof(uint32_t), &slot.indices, "edit indices"},
+                                {regionBytes.data(), regionBytes.size(), &slot.regionData, "edit regions"}};
+    VkDeviceSize stagingBytes = 0;
+    for (const Section& section : sections) stagingBytes += (section.bytes + 255) & ~VkDeviceSize(255);
+    edit_gpu::ensureHostBuffer(context_, slot.staging, stagingBytes, "edit staging"); // named by copies only
+    bool rebind = !slot.setsValid;
+    for (const Section& section : sections) rebind |= edit_gpu::ensureDeviceBuffer(context_, *section.target, section.bytes, section.name);
+    rebind |= edit_gpu::ensureDeviceBuffer(context_, slot.brickSums, VkDeviceSize(brickCount) * sizeof(glm::uvec4), "edit brick sums");
+    rebind |= edit_gpu::ensureDeviceBuffer(context_, slot.stats, EDIT_STAT_WORDS * sizeof(uint32_t), "edit stats");
+    if (rebind) bindSlot(slot);
+
+    gpu::computeBarrier(cmd); // earlier passes on the world, and an earlier batch's copies, finish first
+    VkDeviceSize offset = 0;
+    for (const Section& section : sections) {
+        if (section.bytes == 0) continue;
+        std::memcpy(static_cast<char*>(slot.staging.mapped()) + offset, section.data, section.bytes);
+        VkBufferCopy copy{offset, 0, section.bytes};
+        vkCmdCopyBuffer(cmd, slot.staging.handle(), section.target->handle(), 1, &copy);
+        offset += (section.bytes + 255) & ~VkDeviceSize(255);
+    }
+    vkCmdFillBuffer(cmd, slot.stats.handle(), 0, VK_WHOLE_SIZE, 0u);
+    vkCmdFillBuffer(cmd, slot.brickSums.handle(), 0, VkDeviceSize(brickCount) * sizeof(glm::uvec4), 0u);
 
     const int parity = &world_.current() == images_[0] ? 0 : 1;
     int flags = 0;
@@ -195,6 +231,12 @@ void GpuEditor::recordBatch(VkCommandBuffer cmd, std::span<const EditCommand> ed
     pipeline_.pushConstants(cmd, &push, sizeof(push));
     vkCmdDispatch(cmd, edit_gpu::loopedGroups(brickCount), 1, 1);
     gpu::computeBarrier(cmd);
+    finish_.bind(cmd, slot.finishSet.handle());
+    finish_.pushConstants(cmd, &push, sizeof(push));
+    vkCmdDispatch(cmd, edit_gpu::loopedGroups((uint64_t(brickCount) + EDIT_FINISH_GROUP - 1) / EDIT_FINISH_GROUP), 1, 1);
+    gpu::computeBarrier(cmd);
+    VkBufferCopy statsCopy{0, 0, EDIT_STAT_WORDS * sizeof(uint32_t)};
+    vkCmdCopyBuffer(cmd, slot.stats.handle(), slot.statsHost.handle(), 1, &statsCopy);
     edit_gpu::hostReadBarrier(cmd);
 }
 
@@ -226,7 +268,7 @@ EditStats GpuEditor::lastStats() const
     EditStats stats;
     if (lastSlot_ < 0) return stats;
     const Slot& slot = slots_[size_t(lastSlot_)];
-    const uint32_t* words = static_cast<const uint32_t*>(slot.stats.mapped());
+    const uint32_t* words = static_cast<const uint32_t*>(slot.statsHost.mapped());
     stats.commands = slot.commands;
     stats.bricks = slot.bricksUsed;
     stats.changedVoxels = words[EDIT_STAT_CHANGED];

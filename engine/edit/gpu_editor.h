@@ -2,7 +2,8 @@
 // 8^3 bricks it touches (shaders/edit_apply.comp), each voxel folding the batch's edits in order with
 // the exact coverage rules of voxel/edit_command.h, octree counts following by atomic +1/-1 along
 // each changed voxel's path, both volume images written. Small CPU-side edits can instead be
-// uploaded as a region of voxels through the same pass.
+// uploaded as a region of voxels through the same pass. A second small dispatch
+// (shaders/edit_finish.comp) adds each brick's net change to the coarse octree levels.
 #pragma once
 #include <array>
 #include <span>
@@ -53,9 +54,13 @@ public:
     static constexpr int kSlots = 4;
 
 private:
+    // A batch's lists live in device memory (copied from one host-visible staging buffer inside the
+    // command buffer), so workgroups read them at device speed; counters are added up in device
+    // memory and copied back once.
     struct Slot {
-        gpu::Buffer edits, bricks, indices, regionData, stats;
+        gpu::Buffer staging, edits, bricks, indices, regionData, brickSums, stats, statsHost;
         std::array<gpu::DescriptorSet, 2> sets; // by which image is current
+        gpu::DescriptorSet finishSet;
         bool setsValid = false;
         uint32_t commands = 0, bricksUsed = 0;
     };
@@ -67,7 +72,7 @@ private:
     gpu::Buffer* activity_;
     gpu::Buffer dummyActivity_;
     gpu::Buffer info_;
-    gpu::ComputePipeline pipeline_;
+    gpu::ComputePipeline pipeline_, finish_;
     std::array<gpu::Image*, 2> images_{};
     glm::ivec3 brickGrid_{0};
     std::array<Slot, kSlots> slots_;
@@ -75,8 +80,10 @@ private:
     int lastSlot_ = -1;
     bool forceExact_ = false;
 
-    // CPU-side scratch reused between batches.
+    // CPU-side scratch reused between batches: (brick << 32 | item) pairs, and a count per brick
+    // of the world that is all zero between batches.
     std::vector<uint64_t> pairs_;
+    std::vector<uint32_t> brickCounts_;
 };
 
 } // namespace voxel

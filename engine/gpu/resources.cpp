@@ -285,6 +285,10 @@ ComputePipeline::ComputePipeline(Context& context, const PipelineDesc& desc)
     pipelineInfo.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     pipelineInfo.stage.module = module;
     pipelineInfo.stage.pName = "main";
+    std::vector<VkSpecializationMapEntry> entries;
+    for (uint32_t i = 0; i < desc.specialization.size(); ++i) entries.push_back({i, i * 4u, 4u});
+    VkSpecializationInfo specialization{uint32_t(entries.size()), entries.data(), desc.specialization.size() * 4u, desc.specialization.data()};
+    if (!entries.empty()) pipelineInfo.stage.pSpecializationInfo = &specialization;
     pipelineInfo.layout = layout_;
     VkResult r = vkCreateComputePipelines(context.device(), VK_NULL_HANDLE, 1, &pipelineInfo, nullptr, &pipeline_);
     vkDestroyShaderModule(context.device(), module, nullptr);

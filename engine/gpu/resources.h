@@ -99,6 +99,7 @@ struct PipelineDesc {
     std::vector<VkDescriptorType> bindings; // binding i has type bindings[i]
     uint32_t pushConstantBytes = 0;
     const char* name = "pipeline";
+    std::vector<uint32_t> specialization; // value of specialization constant i (constant_id = i)
 };
 
 class ComputePipeline {

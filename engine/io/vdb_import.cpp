@@ -82,12 +82,19 @@ openvdb::GridBase::Ptr readGrid(const vdb::FileLayout& layout, int index, const 
     }
 }
 
-void describeTransform(const openvdb::math::Transform& xf, VdbGridInfo& info)
+// Returns false (and says why in info.transform) for a transform OpenVDB cannot invert.
+bool describeTransform(const openvdb::math::Transform& xf, VdbGridInfo& info)
 {
     const openvdb::Vec3d voxel = xf.voxelSize();
     info.voxelSize = glm::dvec3(voxel.x(), voxel.y(), voxel.z());
     info.linearTransform = xf.isLinear();
-    const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
+    openvdb::Mat4d m;
+    try {
+        m = xf.baseMap()->getAffineMap()->getMat4();
+    } catch (const openvdb::Exception& e) {
+        info.transform = concat(xf.mapType(), ", unusable: ", e.what());
+        return false;
+    }
     std::ostringstream text;
     text << xf.mapType() << ", index to world (rows; translation last) [";
     for (int r = 0; r < 4; ++r) {
@@ -100,6 +107,7 @@ void describeTransform(const openvdb::math::Transform& xf, VdbGridInfo& info)
     }
     text << "]";
     info.transform = text.str();
+    return true;
 }
 
 VdbGridInfo describe(const vdb::FileLayout& layout, const vdb::GridLayout& g, const openvdb::GridBase* grid)
@@ -122,9 +130,10 @@ VdbGridInfo describe(const vdb::FileLayout& layout, const vdb::GridLayout& g, co
             info.bboxMin = glm::ivec3(box.min().x(), box.min().y(), box.min().z());
             info.bboxMax = glm::ivec3(box.max().x(), box.max().y(), box.max().z());
         }
-        describeTransform(grid->constTransform(), info);
-        info.importable = !info.empty;
+        const bool usable = describeTransform(grid->constTransform(), info);
+        info.importable = !info.empty && usable;
         if (info.empty) info.skipReason = "empty grid (no active voxels)";
+        else if (!usable) info.skipReason = "its transform cannot be inverted";
         return info;
     }
     // Not read (point or unsupported grids): what the writer recorded in the grid's metadata.
@@ -201,18 +210,7 @@ Selected selectGrid(const vdb::FileLayout& layout, const std::string& wanted, co
     return s;
 }
 
-} // namespace
-
-bool vdbSupported() { return true; }
-
-bool isVdbFile(const std::filesystem::path& file)
-{
-    std::ifstream in(file, std::ios::binary);
-    char head[8];
-    return in.read(head, 8) && vdb::hasVdbMagic(std::string_view(head, 8));
-}
-
-VdbFileInfo inspectVdbBytes(std::string_view bytes, const std::string& name)
+VdbFileInfo inspectLayout(std::string_view bytes, const std::string& name)
 {
     vdb::initializeOpenVdb();
     const vdb::FileLayout layout = vdb::parseLayout(bytes, name);
@@ -228,7 +226,7 @@ VdbFileInfo inspectVdbBytes(std::string_view bytes, const std::string& name)
     return info;
 }
 
-VdbImportResult importVdbBytes(std::string_view bytes, const std::string& name, const VdbImportOptions& options)
+VdbImportResult importLayout(std::string_view bytes, const std::string& name, const VdbImportOptions& options)
 {
     vdb::initializeOpenVdb();
     if (options.progress) options.progress(0.0f);
@@ -241,6 +239,45 @@ VdbImportResult importVdbBytes(std::string_view bytes, const std::string& name, 
     result.gridName = g.name;
     result.gridIndex = selected.index;
     return result;
+}
+
+// The API promises voxel::Error for bad input; OpenVDB's own exceptions (a singular transform met while
+// describing or converting a grid, say) and allocation failures become one.
+template <typename F>
+auto guarded(const std::string& name, F&& f) -> decltype(f())
+{
+    try {
+        return f();
+    } catch (const Error&) {
+        throw;
+    } catch (const openvdb::Exception& e) {
+        throw Error(concat(name, ": OpenVDB: ", e.what()));
+    } catch (const std::bad_alloc&) {
+        throw Error(concat(name, ": out of memory"));
+    } catch (const std::exception& e) {
+        throw Error(concat(name, ": ", e.what()));
+    }
+}
+
+} // namespace
+
+bool vdbSupported() { return true; }
+
+bool isVdbFile(const std::filesystem::path& file)
+{
+    std::ifstream in(file, std::ios::binary);
+    char head[8];
+    return in.read(head, 8) && vdb::hasVdbMagic(std::string_view(head, 8));
+}
+
+VdbFileInfo inspectVdbBytes(std::string_view bytes, const std::string& name)
+{
+    return guarded(name, [&] { return inspectLayout(bytes, name); });
+}
+
+VdbImportResult importVdbBytes(std::string_view bytes, const std::string& name, const VdbImportOptions& options)
+{
+    return guarded(name, [&] { return importLayout(bytes, name, options); });
 }
 
 VdbFileInfo inspectVdbFile(const std::filesystem::path& file)

@@ -9,8 +9,9 @@
 #include <array>
 #include <bit>
 #include <cstring>
-#include <limits>
 #include <tuple>
+
+#include <blosc.h>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -270,8 +271,10 @@ private:
     void topology()
     {
         r_.context = context_ + ", tree topology";
-        r_.get<int32_t>("buffer count"); // OpenVDB only warns when it is not 1
-        r_.skip(codec_.size, "background value");
+        // Every writer since OpenVDB 1.0 stores 1; OpenVDB itself only prints a warning for other values.
+        const int32_t bufferCount = r_.get<int32_t>("buffer count");
+        if (bufferCount != 1) r_.corrupt(concat("tree buffer count ", bufferCount, " (always 1)"));
+        values(r_.take(codec_.size, "background value"));
         const uint32_t numTiles = r_.get<uint32_t>("root tile count");
         const uint32_t numChildren = r_.get<uint32_t>("root child count");
         if (numTiles == 0 && numChildren == 0) return;
@@ -282,7 +285,9 @@ private:
         keys.reserve(size_t(numTiles) + numChildren);
         for (uint32_t i = 0; i < numTiles; ++i) {
             keys.push_back(rootKey());
-            r_.skip(codec_.size + 1, "root tile");
+            values(r_.take(codec_.size, "root tile value"));
+            // Read by OpenVDB straight into a bool: any byte but 0 or 1 is undefined behaviour.
+            if (uint8_t(r_.take(1, "root tile state")[0]) > 1) r_.corrupt("root tile active flag is neither 0 nor 1");
         }
         roots_.reserve(numChildren);
         for (uint32_t i = 0; i < numChildren; ++i) {
@@ -373,8 +378,8 @@ private:
     {
         const int8_t meta = r_.get<int8_t>("node compression flag");
         if (meta == kNoMaskAndOneInactiveVal || meta == kMaskAndOneInactiveVal || meta == kMaskAndTwoInactiveVals) {
-            r_.skip(codec_.size, "inactive value"); // stored at full precision even for half grids
-            if (meta == kMaskAndTwoInactiveVals) r_.skip(codec_.size, "inactive value");
+            values(r_.take(codec_.size, "inactive value")); // stored at full precision even for half grids
+            if (meta == kMaskAndTwoInactiveVals) values(r_.take(codec_.size, "inactive value"));
         }
         if (meta == kMaskAndNoInactiveVals || meta == kMaskAndOneInactiveVal || meta == kMaskAndTwoInactiveVals)
             r_.skip(maskBytes, "selection mask");
@@ -384,11 +389,20 @@ private:
         data(stored * (half_ ? codec_.halfSize : codec_.size));
     }
 
+    // Bool and mask trees hold their tile values as C++ bools, copied from the file byte for byte: a
+    // byte other than 0 or 1 would be undefined behaviour in OpenVDB and here, so those are checked.
+    void values(std::string_view raw)
+    {
+        if (codec_.kind == TreeKind::Standard) return;
+        for (char c : raw)
+            if (uint8_t(c) > 1) r_.corrupt(concat("bool value ", int(uint8_t(c)), " is neither 0 nor 1"));
+    }
+
     // io::readData: blosc wins over zip when both flags are set, as in OpenVDB.
     void data(uint64_t bytes)
     {
         if (!(compression_ & (kCompressBlosc | kCompressZip))) {
-            r_.skip(bytes, "uncompressed values");
+            values(r_.take(bytes, "uncompressed values"));
             return;
         }
         const bool blosc = compression_ & kCompressBlosc;
@@ -396,9 +410,10 @@ private:
         if (chunk <= 0) {
             // A negative size marks values stored uncompressed; OpenVDB 10 reads -chunk bytes into a
             // buffer of `bytes` before comparing the two.
-            if (chunk == std::numeric_limits<int64_t>::min() || uint64_t(-chunk) != bytes)
-                r_.corrupt(concat("uncompressed chunk of ", -(chunk + 1) + 1, " bytes where ", bytes, " are expected"));
-            r_.skip(bytes, "uncompressed values");
+            const uint64_t stored = uint64_t(0) - uint64_t(chunk); // -chunk without overflow
+            if (stored != bytes)
+                r_.corrupt(concat("uncompressed chunk of ", stored, " bytes where ", bytes, " are expected"));
+            values(r_.take(bytes, "uncompressed values"));
             return;
         }
         const std::string_view payload = r_.take(uint64_t(chunk), blosc ? "blosc chunk" : "zip chunk");
@@ -412,6 +427,15 @@ private:
             if (nbytes != bytes || cbytes != payload.size() || (nbytes > 0 && (blocksize == 0 || blocksize > nbytes)))
                 r_.corrupt(concat("blosc chunk header (", nbytes, " bytes in ", cbytes, ") disagrees with the ", bytes,
                                   " bytes expected in ", payload.size()));
+        }
+        if (codec_.kind != TreeKind::Standard && bytes > 0) {
+            // Tile values of bool and mask trees (small: at most one byte per internal node slot) are
+            // decoded here to be checked. Only blosc is linked into the engine, not zlib.
+            if (!blosc) r_.corrupt("zip-compressed bool or mask tiles cannot be checked (only blosc and uncompressed)");
+            std::string decoded(size_t(bytes), '\0');
+            if (blosc_decompress_ctx(payload.data(), decoded.data(), decoded.size(), 1) != int(bytes))
+                r_.corrupt("blosc chunk does not decompress");
+            values(decoded);
         }
     }
 

@@ -91,7 +91,31 @@ CpuHit traceCpu(const VoxelVolume& volume, glm::dvec3 o, glm::dvec3 d, double tM
     }
 }
 
+CpuHit traceSceneCpu(const VoxelVolume& world, const std::vector<CpuEntity>& entities, glm::dvec3 o, glm::dvec3 d, int* entity)
+{
+    CpuHit best = traceCpu(world, o, d);
+    int bestEntity = -1;
+    for (size_t i = 0; i < entities.size(); ++i) {
+        const CpuEntity& e = entities[i];
+        glm::dmat3 toLocal = glm::transpose(glm::mat3_cast(glm::normalize(e.rotation)));
+        glm::dvec3 localO = toLocal * (o - e.position) + glm::dvec3(e.volume->size()) * 0.5;
+        CpuHit hit = traceCpu(*e.volume, localO, toLocal * d, best.t);
+        if (hit.hit && hit.t < best.t) {
+            best = hit;
+            bestEntity = int(i);
+        }
+    }
+    if (entity) *entity = bestEntity;
+    return best;
+}
+
 std::vector<double> referenceDepth(const VoxelVolume& volume, const Camera& camera, int width, int height)
+{
+    return referenceDepth(volume, {}, camera, width, height);
+}
+
+std::vector<double> referenceDepth(const VoxelVolume& world, const std::vector<CpuEntity>& entities, const Camera& camera,
+                                   int width, int height)
 {
     std::vector<double> depth(size_t(width) * size_t(height));
     CameraBasis basis = cameraBasis(camera);
@@ -99,7 +123,7 @@ std::vector<double> referenceDepth(const VoxelVolume& volume, const Camera& came
     auto rows = [&](int begin, int end) {
         for (int y = begin; y < end; ++y)
             for (int x = 0; x < width; ++x)
-                depth[size_t(y) * size_t(width) + size_t(x)] = traceCpu(volume, o, pixelRay(basis, x, y, width, height)).t;
+                depth[size_t(y) * size_t(width) + size_t(x)] = traceSceneCpu(world, entities, o, pixelRay(basis, x, y, width, height)).t;
     };
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
     std::vector<std::thread> pool;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "render/camera.h"
 #include "voxel/volume.h"
@@ -23,8 +24,23 @@ struct CpuHit {
 CpuHit traceCpu(const VoxelVolume& volume, glm::dvec3 o, glm::dvec3 d,
                 double tMax = std::numeric_limits<double>::infinity());
 
+// An entity volume placed in the world (DESIGN.md: position is where the local AABB centre lands,
+// rotation turns about it).
+struct CpuEntity {
+    const VoxelVolume* volume = nullptr;
+    glm::dvec3 position{0.0};
+    glm::dquat rotation{1.0, 0.0, 0.0, 0.0};
+};
+
+// Closest hit among the world and the entities; `entity` gets the entity index or -1 for the world.
+// Each entity is traced in its own local space, in double precision.
+CpuHit traceSceneCpu(const VoxelVolume& world, const std::vector<CpuEntity>& entities, glm::dvec3 o, glm::dvec3 d,
+                     int* entity = nullptr);
+
 // Per-pixel primary-ray depth for the camera (DESIGN.md convention), +inf on a miss; top row first.
 std::vector<double> referenceDepth(const VoxelVolume& volume, const Camera& camera, int width, int height);
+std::vector<double> referenceDepth(const VoxelVolume& world, const std::vector<CpuEntity>& entities, const Camera& camera,
+                                   int width, int height);
 
 // Exact distance at which the ray enters the axis-aligned box [lo, hi), or +inf if it misses
 // (0 if it starts inside). For analytic box-scene tests.

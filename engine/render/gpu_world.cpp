@@ -19,6 +19,7 @@ GpuWorld::GpuWorld(gpu::Context& context, const GpuWorldDesc& desc) : context_(c
     imageDesc.format = VK_FORMAT_R8_UINT;
     imageDesc.extent = {uint32_t(desc.size.x), uint32_t(desc.size.y), uint32_t(desc.size.z)};
     imageDesc.name = "world volume";
+    imageDesc.usage |= VK_IMAGE_USAGE_SAMPLED_BIT; // the raycaster reads through the texture path
     volumes_[0] = gpu::Image(context, imageDesc);
     if (desc.doubleBuffered) volumes_[1] = gpu::Image(context, imageDesc);
     counts_ = gpu::Buffer(context, {layout_.totalCells() * sizeof(uint32_t)});

@@ -10,6 +10,32 @@
 #include "shaders/raycast_comp.h"
 
 namespace voxel {
+namespace {
+
+gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
+{
+    gpu::PipelineDesc desc{spirv_raycast,
+                           {VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                           0,
+                           "raycast",
+                           std::move(specialization)};
+    return desc;
+}
+
+} // namespace
+
+gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities)
+{
+    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16;
+    for (auto& v : variants_)
+        if (v.key == key) return v.pipeline;
+    // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
+    variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u}))});
+    return variants_.back().pipeline;
+}
 
 Renderer::Renderer(gpu::Context& context, int width, int height)
     : context_(context), width_(width), height_(height), timestamps_(context, 4)
@@ -26,34 +52,37 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     heat_ = gpu::Buffer(context, {pixels * sizeof(uint32_t)});
     params_ = gpu::Buffer(context, {sizeof(gpu::RenderParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryUsage::HostVisible, "render params"});
 
-    raycast_ = gpu::ComputePipeline(context, {spirv_raycast,
-                                              {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                               VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                               VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                               VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                                              0, "raycast"});
+    raycast_ = gpu::ComputePipeline(context, raycastDesc({}));
+    noEntities_ = gpu::Buffer(context, {256});
     median_ = gpu::ComputePipeline(context, {spirv_median, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}, 0, "median"});
     medianSet_ = gpu::DescriptorSet(context, median_);
     medianSet_.bind(0, color_).bind(1, filtered_);
 }
 
-gpu::DescriptorSet& Renderer::raycastSetFor(GpuWorld& world)
+gpu::DescriptorSet& Renderer::raycastSetFor(GpuWorld& world, const GpuEntityPool* entities)
 {
     const gpu::Image* volume = &world.current();
     const gpu::Buffer* counts = &world.octreeCounts();
     for (auto& bound : sets_)
-        if (bound.volume == volume && bound.counts == counts) return bound.set;
+        if (bound.volume == volume && bound.counts == counts && bound.entities == entities) return bound.set;
     BoundSet bound;
     bound.volume = volume;
     bound.counts = counts;
+    bound.entities = entities;
     bound.set = gpu::DescriptorSet(context_, raycast_);
     bound.set.bind(0, world.current()).bind(1, world.octreeCounts()).bind(2, params_).bind(3, world.palette())
         .bind(4, color_).bind(5, depth_).bind(6, heat_);
+    if (entities)
+        bound.set.bind(7, entities->records()).bind(8, entities->bvhNodes()).bind(9, entities->bvhEntities())
+            .bind(10, entities->voxels()).bind(11, entities->counts());
+    else
+        for (uint32_t b = 7; b <= 11; ++b) bound.set.bind(b, noEntities_);
     sets_.push_back(std::move(bound));
     return sets_.back().set;
 }
 
-void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const Camera& camera, const RenderSettings& settings)
+void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool* entities, const Camera& camera,
+                      const RenderSettings& settings)
 {
     require(settings.width == width_ && settings.height == height_, "render: settings size differs from the renderer's images");
     CameraBasis basis = cameraBasis(camera);
@@ -66,6 +95,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const Camera& camera
     params.skyColor = glm::vec4(0.38f, 0.58f, 0.86f, settings.ambient);
     int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
+    params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), 0, 0) : glm::ivec4(0);
     params.octree = world.octreeInfo();
     // The parameters are host-visible and written before the submit; one frame in flight at a time.
     params_.upload(&params, sizeof(params));
@@ -73,7 +103,8 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const Camera& camera
 
     timestamps_.reset(cmd);
     timestamps_.write(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-    raycast_.bind(cmd, raycastSetFor(world).handle());
+    bool hasEntities = entities && entities->entityCount() > 0;
+    raycastVariant(flags, params.image.w, hasEntities).bind(cmd, raycastSetFor(world, entities).handle());
     vkCmdDispatch(cmd, uint32_t((width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X), uint32_t((height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y), 1);
     timestamps_.write(cmd, 1);
     if (settings.medianFilter) {
@@ -85,9 +116,9 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const Camera& camera
     gpu::computeBarrier(cmd);
 }
 
-FrameTimings Renderer::render(GpuWorld& world, const Camera& camera, const RenderSettings& settings)
+FrameTimings Renderer::render(GpuWorld& world, const GpuEntityPool* entities, const Camera& camera, const RenderSettings& settings)
 {
-    context_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, world, camera, settings); });
+    context_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, world, entities, camera, settings); });
     return lastTimings();
 }
 

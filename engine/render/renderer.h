@@ -5,6 +5,7 @@
 
 #include "gpu/resources.h"
 #include "render/camera.h"
+#include "render/gpu_entities.h"
 #include "render/gpu_world.h"
 
 namespace voxel {
@@ -22,10 +23,12 @@ public:
     int width() const { return width_; }
     int height() const { return height_; }
 
-    // Records the frame into cmd (timestamps included); the world's current volume is traced.
-    void record(VkCommandBuffer cmd, GpuWorld& world, const Camera& camera, const RenderSettings& settings);
+    // Records the frame into cmd (timestamps included): the world's current volume and, when given,
+    // the committed entities of the pool.
+    void record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool* entities, const Camera& camera, const RenderSettings& settings);
     // Records, submits and waits; returns GPU timings from timestamps.
-    FrameTimings render(GpuWorld& world, const Camera& camera, const RenderSettings& settings);
+    FrameTimings render(GpuWorld& world, const Camera& camera, const RenderSettings& settings) { return render(world, nullptr, camera, settings); }
+    FrameTimings render(GpuWorld& world, const GpuEntityPool* entities, const Camera& camera, const RenderSettings& settings);
     FrameTimings lastTimings() const;
 
     std::vector<uint8_t> readColor();  // RGBA8, top row first
@@ -35,18 +38,27 @@ public:
     gpu::Image& colorImage() { return settingsMedian_ ? filtered_ : color_; }
 
 private:
-    gpu::DescriptorSet& raycastSetFor(GpuWorld& world);
+    gpu::DescriptorSet& raycastSetFor(GpuWorld& world, const GpuEntityPool* entities);
 
     gpu::Context& context_;
     int width_, height_;
     gpu::Image color_, filtered_;
     gpu::Buffer depth_, heat_, params_;
+    gpu::Buffer noEntities_; // bound to the entity slots when a frame has no entity pool
+    // Raycast pipeline variants by (flags, bounces, entities present), built on first use.
+    struct RaycastVariant {
+        uint32_t key;
+        gpu::ComputePipeline pipeline;
+    };
+    gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities);
+    std::vector<RaycastVariant> variants_;
     gpu::ComputePipeline raycast_, median_;
     gpu::DescriptorSet medianSet_;
     // Descriptor sets per (world, volume image) pair, rebuilt when the world or its current image changes.
     struct BoundSet {
         const gpu::Image* volume = nullptr;
         const gpu::Buffer* counts = nullptr;
+        const GpuEntityPool* entities = nullptr;
         gpu::DescriptorSet set;
     };
     std::vector<BoundSet> sets_;

@@ -38,9 +38,12 @@
 #define FALLING_STAT_WORDS 4
 
 /* Indirect dispatch words written by falling_compact.comp. */
-#define FALLING_ARG_GROUPS 0     /* x of vkCmdDispatchIndirect (y, z stay 1) */
-#define FALLING_ARG_COUNT 3      /* bricks in the active list */
+#define FALLING_ARG_GROUPS 0        /* x of the tick's vkCmdDispatchIndirect (y, z stay 1): a group per brick */
+#define FALLING_ARG_COUNT 3         /* bricks in the active list */
+#define FALLING_ARG_FINISH_GROUPS 4 /* x of falling_finish.comp's dispatch (words 5, 6 stay 1): EDIT_FINISH_GROUP bricks a group */
+#define FALLING_ARG_WORDS 8
 
+#define EDIT_FINISH_GROUP 64     /* bricks per workgroup of edit_finish.comp and falling_finish.comp */
 #define FALLING_COMPACT_GROUP 64
 #define FALLING_MAX_GROUPS 65535 /* the guaranteed maxComputeWorkGroupCount[0]; shaders loop past it */
 

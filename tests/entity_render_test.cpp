@@ -1,0 +1,145 @@
+// Entities rendered with the world in one pass: GPU depth against the double-precision CPU
+// reference (each entity traced in its own local space) for rotated, overlapping and touching
+// entities, cameras inside an entity's bounds and entities reaching outside the world; pool churn.
+#include <cmath>
+#include <random>
+
+#include <glm/gtc/quaternion.hpp>
+#include <gtest/gtest.h>
+
+#include "gpu_test_support.h"
+#include "render/cpu_raycaster.h"
+#include "render/gpu_entities.h"
+#include "render/gpu_world.h"
+#include "render/renderer.h"
+#include "voxel/shapes.h"
+
+namespace voxel {
+namespace {
+
+using test::GpuTest;
+
+size_t mismatches(const std::vector<float>& gpu, const std::vector<double>& reference)
+{
+    size_t bad = 0;
+    for (size_t i = 0; i < gpu.size(); ++i) {
+        bool a = std::isinf(gpu[i]), b = std::isinf(reference[i]);
+        if (a != b || (!a && std::abs(gpu[i] - reference[i]) > 2e-3 + 2e-4 * reference[i])) ++bad;
+    }
+    return bad;
+}
+
+glm::dquat randomRotation(std::mt19937& rng)
+{
+    std::normal_distribution<double> n(0.0, 1.0);
+    return glm::normalize(glm::dquat(n(rng), n(rng), n(rng), n(rng)));
+}
+
+VoxelVolume holeyBox(glm::ivec3 size, MaterialId m, std::mt19937& rng)
+{
+    VoxelVolume v(size, m);
+    std::bernoulli_distribution hole(0.15);
+    for (auto& x : v.data())
+        if (hole(rng)) x = 0;
+    return v;
+}
+
+TEST_F(GpuTest, EntitiesMatchCpuReference)
+{
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    VoxelVolume world({64, 48, 64});
+    for (int z = 0; z < 64; ++z)
+        for (int x = 0; x < 64; ++x)
+            for (int y = 0; y < 6 + (x + z) % 5; ++y) world.set({x, y, z}, 1);
+
+    std::vector<VoxelVolume> volumes;
+    volumes.push_back(makeSphereVolume(6.5f, 4));
+    volumes.push_back(holeyBox({9, 5, 13}, 2, rng));
+    volumes.push_back(makeBoxVolume({8, 8, 8}, 3));
+    volumes.push_back(holeyBox({17, 3, 6}, 5, rng));
+    volumes.push_back(makeSphereVolume(3.2f, 6));
+
+    GpuWorld gpuWorld(context(), {world.size(), 8, false});
+    gpuWorld.upload(world);
+    gpuWorld.uploadPalette(Palette{});
+    GpuEntityPool pool(context(), {1u << 20, 1u << 16, 64, 8});
+    std::vector<GpuEntityPool::Handle> handles;
+    for (const auto& v : volumes) handles.push_back(pool.add(v));
+
+    const int w = 96, h = 72;
+    Renderer renderer(context(), w, h);
+    size_t bad = 0, total = 0, entityPixels = 0;
+    for (int trial = 0; trial < 8; ++trial) {
+        std::vector<CpuEntity> cpu;
+        for (size_t i = 0; i < volumes.size(); ++i) {
+            CpuEntity e;
+            e.volume = &volumes[i];
+            // Clustered so entities overlap and touch; trial 3 pushes them past the world's edge.
+            e.position = glm::dvec3(20 + u(rng) * 24, 12 + u(rng) * 20, 20 + u(rng) * 24);
+            if (trial == 3) e.position.x = 62.0 + u(rng) * 6;
+            e.rotation = trial == 0 ? glm::dquat(1, 0, 0, 0) : randomRotation(rng);
+            if (trial == 1 && i == 1) { // touching: entity 2 placed flush against entity 1, same rotation
+                e.rotation = glm::dquat(1, 0, 0, 0);
+                e.position = cpu[0].position + glm::dvec3(6.5 + 4.5, 0, 0);
+            }
+            cpu.push_back(e);
+            pool.setTransform(handles[i], glm::vec3(e.position), glm::quat(e.rotation));
+        }
+        pool.commit();
+        Camera camera;
+        if (trial == 5) { // inside the first entity's bounds
+            camera.position = glm::vec3(cpu[0].position);
+            camera.lookAt = camera.position + glm::vec3(0.3f, -0.2f, 1.0f);
+        } else {
+            camera.position = glm::vec3(32 + 50 * std::cos(trial), 45, 32 + 50 * std::sin(trial));
+            camera.lookAt = glm::vec3(32, 20, 32);
+        }
+        camera.fovDeg = 60.0f;
+        RenderSettings s;
+        s.width = w;
+        s.height = h;
+        renderer.render(gpuWorld, &pool, camera, s);
+        std::vector<float> depth = renderer.readDepth();
+        std::vector<double> reference = referenceDepth(world, cpu, camera, w, h);
+        size_t b = mismatches(depth, reference);
+        EXPECT_LE(b, 8u) << "trial " << trial;
+        bad += b;
+        total += depth.size();
+        CameraBasis basis = cameraBasis(camera);
+        for (int y = 0; y < h; y += 4)
+            for (int x = 0; x < w; x += 4) {
+                int hitEntity = -1;
+                traceSceneCpu(world, cpu, glm::dvec3(camera.position), pixelRay(basis, x, y, w, h), &hitEntity);
+                entityPixels += hitEntity >= 0;
+            }
+    }
+    EXPECT_LE(double(bad), 0.0005 * double(total)) << bad << " of " << total;
+    EXPECT_GT(entityPixels, 40u); // the entities really are on screen
+}
+
+TEST_F(GpuTest, EntityPoolChurnKeepsRendering)
+{
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> edge(1, 24);
+    GpuEntityPool pool(context(), {1u << 20, 1u << 16, 256, 8});
+    std::vector<GpuEntityPool::Handle> live;
+    for (int step = 0; step < 2000; ++step) {
+        if (!live.empty() && (live.size() > 100 || rng() % 2)) {
+            size_t i = rng() % live.size();
+            pool.remove(live[i]);
+            live[i] = live.back();
+            live.pop_back();
+        } else {
+            live.push_back(pool.add(VoxelVolume({edge(rng), edge(rng), edge(rng)}, 1)));
+        }
+    }
+    EXPECT_EQ(pool.entityCount(), live.size());
+    for (auto hnd : live) pool.remove(hnd);
+    EXPECT_EQ(pool.entityCount(), 0u);
+    EXPECT_EQ(pool.usedVoxelBytes(), 0u);
+    pool.commit();
+}
+
+} // namespace
+} // namespace voxel
