@@ -13,6 +13,9 @@
 #include "io/scene_world.h"
 #include "render/cpu_raycaster.h"
 #include "voxel/edit_command.h"
+#include "voxel/shapes.h"
+
+#include <glm/gtc/quaternion.hpp>
 
 namespace voxel {
 namespace {
@@ -84,6 +87,46 @@ TEST_F(CliRender, WritesImageDepthAndHeatmapMatchingTheCpuReference)
     }
     EXPECT_LE(bad, 3u);
     EXPECT_GT(hits, reference.size() / 4);
+}
+
+TEST_F(CliRender, EntitiesAndEntityEditsMatchTheCpuReference)
+{
+    write("scene.json", R"({
+      "world": {"size": [64, 40, 64], "generator": "terrain", "seed": 9},
+      "entities": [
+        {"name": "crate", "shape": {"box": {"size": [12, 8, 10]}}, "material": 6, "position": [30, 30, 30], "rotation": [0.9, 0.2, 0.35, 0.1]},
+        {"name": "ball", "shape": {"sphere": {"radius": 6}}, "material": 4, "position": [40, 28, 36], "rotation": [1, 0, 0, 0]}
+      ],
+      "camera": {"position": [32, 45, -15], "look_at": [34, 25, 33], "fov_deg": 50},
+      "render": {"width": 80, "height": 60, "reflections": 0},
+      "edits": [{"frame": 0, "op": "carve_sphere", "target": "crate", "center": [6, 8, 5], "radius": 4.5},
+                {"frame": 2, "op": "carve_sphere", "target": "ball", "center": [6, 6, 6], "radius": 10}]
+    })");
+    // Two frames: the crate's edit (frame 0) applies, the ball's (frame 2) does not.
+    ToolRun run = runTool("render " + (dir / "scene.json").string() + " --frames 2 --out " + (dir / "out.png").string() + " --depth " +
+                              (dir / "depth.pfm").string(),
+                          dir);
+    ASSERT_EQ(run.status, 0) << run.err;
+    Scene scene = loadScene(dir / "scene.json");
+    VoxelVolume world = buildWorldVolume(scene);
+    VoxelVolume crate = makeBoxVolume({12, 8, 10}, 6);
+    applyEdit(crate, scene.edits[0].command);
+    VoxelVolume ball = makeSphereVolume(6.0f, 4);
+    std::vector<CpuEntity> entities = {{&crate, glm::dvec3(30, 30, 30), glm::normalize(glm::dquat(0.9, 0.2, 0.35, 0.1))},
+                                       {&ball, glm::dvec3(40, 28, 36), glm::dquat(1, 0, 0, 0)}};
+    std::vector<double> reference = referenceDepth(world, entities, sceneCamera(scene), 80, 60);
+    FloatImage depth = readPfm(dir / "depth.pfm");
+    size_t bad = 0, onEntity = 0;
+    CameraBasis basis = cameraBasis(sceneCamera(scene));
+    for (size_t i = 0; i < reference.size(); ++i) {
+        bool a = std::isinf(depth.values[i]), b = std::isinf(reference[i]);
+        if (a != b || (!a && std::abs(depth.values[i] - reference[i]) > 2e-3 + 2e-4 * reference[i])) ++bad;
+        int hit = -1;
+        traceSceneCpu(world, entities, glm::dvec3(scene.camera.position), pixelRay(basis, int(i % 80), int(i / 80), 80, 60), &hit);
+        onEntity += hit >= 0;
+    }
+    EXPECT_LE(bad, 3u);
+    EXPECT_GT(onEntity, 100u);
 }
 
 TEST_F(CliRender, BadInputGivesOneLineAndWritesNothing)

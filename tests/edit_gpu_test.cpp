@@ -23,6 +23,8 @@
 #include "edit/gpu_editor.h"
 #include "edit/picker.h"
 #include "edit/simulation.h"
+#include "io/scene_entities.h"
+#include "voxel/components.h"
 #include "gpu_test_support.h"
 #include "render/gpu_world.h"
 #include "shaders/edit_double_check_comp.h"
@@ -387,22 +389,38 @@ TEST_F(GpuTest, WorldSimulationAppliesTimedEdits)
     EXPECT_EQ(simulation.lastFrame().edits.emptiedVoxels, 125u);
 }
 
-TEST_F(GpuTest, EntityTargetedEditIsAnError)
+TEST_F(GpuTest, EntityTargetedEditsChangeTheEntityVolume)
 {
     Scene scene = parseScene(R"({
         "world": {"size": [16, 16, 16], "generator": "empty"},
         "entities": [{"name": "crate", "shape": {"box": {"size": [4, 4, 4]}}, "material": 1, "position": [8, 8, 8]}],
         "edits": [{"frame": 1, "target": "crate", "op": "carve_sphere", "center": [2, 2, 2], "radius": 1}]
     })", ".", "entity.json");
-    WorldSimulation simulation(context(), scene);
-    simulation.advanceFrame();
-    try {
+    {
+        // Without attached entities an entity target is an error naming the scene.
+        WorldSimulation simulation(context(), scene);
         simulation.advanceFrame();
-        FAIL() << "expected an Error";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("entity targets need the entity system"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("edits[0]"), std::string::npos) << e.what();
+        try {
+            simulation.advanceFrame();
+            FAIL() << "expected an Error";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("no entities attached"), std::string::npos) << e.what();
+        }
     }
+    WorldSimulation simulation(context(), scene);
+    Registry registry;
+    std::vector<Entity> ids = spawnSceneEntities(scene, registry);
+    simulation.attachEntities(&registry);
+    simulation.advanceFrame();
+    EXPECT_EQ(registry.get<VoxelBody>(ids[0]).volume.solidCount(), 64u);
+    registry.get<VoxelBody>(ids[0]).dirty = false;
+    simulation.advanceFrame(); // frame 1: the carve
+    const VoxelBody& body = registry.get<VoxelBody>(ids[0]);
+    EXPECT_EQ(body.volume.solidCount(), 64u - 8u);
+    EXPECT_TRUE(body.dirty);
+    EXPECT_EQ(simulation.solidCount(), 0u); // the world is untouched
+    simulation.queue().push(EditCommand{EditOp::FillBox, {0, 0, 0}, {1, 1, 1}}, "nobody");
+    EXPECT_THROW(simulation.advanceFrame(), Error);
 }
 
 // ---------------------------------------------------------------- the tools, end to end
@@ -525,10 +543,14 @@ TEST_F(CliEditTools, BadInputIsOneLineAndWritesNothing)
       "entities": [{"name": "crate", "shape": {"box": {"size": [4, 4, 4]}}, "material": 1, "position": [8, 8, 8]}],
       "edits": [{"frame": 0, "target": "crate", "op": "carve_sphere", "center": [2, 2, 2], "radius": 1}]
     })");
+    // An edit targeting an entity changes that entity's own voxels: a radius-1 sphere centred on a
+    // voxel corner covers the 8 voxels around it.
     ToolRun run = runTool(concat("simulate ", entityScene.string(), " --steps 2 --out ", out.string()), dir);
-    EXPECT_NE(run.status, 0);
-    EXPECT_NE(run.err.find("entity targets need the entity system"), std::string::npos) << run.err;
-    EXPECT_FALSE(fs::exists(out));
+    ASSERT_EQ(run.status, 0) << run.err;
+    std::ifstream in(out);
+    nlohmann::json state = nlohmann::json::parse(in);
+    EXPECT_EQ(state["entities"][0]["name"], "crate");
+    EXPECT_EQ(state["entities"][0]["voxel_count"], 64 - 8);
 }
 
 TEST(EditQueue, KeepsOrderPerTarget)

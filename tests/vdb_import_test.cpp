@@ -691,6 +691,34 @@ TEST(VdbBadInput, SingularTransformIsReportedNotThrown)
     expectBad(bytes, "transform");
 }
 
+TEST(VdbBadInput, BoolBytesOtherThanZeroOrOne)
+{
+    // Found by the fuzzer: OpenVDB copies bool tile values byte for byte, and a 5 in a bool is undefined
+    // behaviour. The bool grid's background sits right after the tree's buffer count.
+    std::string bytes = readBytes(kAssets / "generated" / "bool_interior_of_gaffer_ls_sphere.vdb");
+    const vdb::FileLayout layout = vdb::parseLayout(bytes, "bool.vdb");
+    const size_t background = size_t(layout.grids.at(0).tree.data() - bytes.data()) + 4;
+    ASSERT_EQ(bytes[background], '\0');
+    bytes[background] = 5;
+    expectBad(bytes, "neither 0 nor 1");
+}
+
+TEST(VdbBadInput, HalfFloatMetadataCannotDesyncTheReader)
+{
+    // Found by the fuzzer: OpenVDB takes the half-float flag from the grid's metadata, the layout check
+    // from the type name; a file where the two disagree once made OpenVDB read garbage sizes.
+    std::string bytes = readBytes(kAssets / "generated" / "ls_sphere_r1_d24_half.vdb");
+    const std::string key = "is_saved_as_half_float";
+    const size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const size_t value = at + key.size() + 4 + 4 + 4; // type length, "bool", value size
+    ASSERT_EQ(bytes.substr(at + key.size() + 4, 4), "bool");
+    ASSERT_EQ(bytes[value], '\1');
+    bytes[value] = 0;
+    const VdbImportResult r = importVdbBytes(bytes, "half.vdb");
+    EXPECT_EQ(r.volume.data(), importVdb(kAssets / "generated" / "ls_sphere_r1_d24_half.vdb").volume.data());
+}
+
 TEST(VdbBadInput, RandomDamageNeverCrashes)
 {
     // Most flips land in compressed values and are caught by blosc or the layout walk; some are harmless.

@@ -11,6 +11,7 @@
 #include "edit/simulation.h"
 #include "gpu/context.h"
 #include "io/scene.h"
+#include "io/scene_entities.h"
 #include "tools/commands.h"
 
 namespace voxel::tools {
@@ -67,6 +68,9 @@ int runPick(const Args& args)
     contextDesc.device = flagValue(args, "--device");
     gpu::Context context(contextDesc);
     WorldSimulation simulation(context, scene);
+    Registry registry; // entity edits in the scene apply to entities; picks hit the world volume
+    spawnSceneEntities(scene, registry);
+    simulation.attachEntities(&registry);
     for (int f = 0; f < frames; ++f) simulation.advanceFrame();
     PickResult hit;
     if (hasFlag(args, "--cpu")) {

@@ -9,7 +9,9 @@
 #include "gpu/context.h"
 #include "io/image_io.h"
 #include "io/scene.h"
+#include "io/scene_entities.h"
 #include "io/scene_world.h"
+#include "render/entity_systems.h"
 #include "render/gpu_world.h"
 #include "render/renderer.h"
 #include "tools/commands.h"
@@ -53,11 +55,18 @@ int runRender(const Args& args)
     contextDesc.device = flagValue(args, "--device");
     gpu::Context context(contextDesc);
     // Frames advance on the GPU: the edits of frame f (and one moving-voxel tick) before frame f's image.
+    // Entity-targeted edits change the entity's own volume (exact CPU edit, re-uploaded with its counts).
     WorldSimulation simulation(context, scene);
+    GpuEntityPool entityPool(context); // before the registry: it must outlive the entities' hooks
+    Registry registry;
+    spawnSceneEntities(scene, registry);
+    connectEntityPool(registry, entityPool);
+    simulation.attachEntities(&registry);
     for (int frame = 0; frame < frames; ++frame) simulation.advanceFrame();
+    syncEntitiesToGpu(registry, entityPool);
     GpuWorld& gpuWorld = simulation.world();
     Renderer renderer(context, settings.width, settings.height);
-    FrameTimings timings = renderer.render(gpuWorld, sceneCamera(scene), settings);
+    FrameTimings timings = renderer.render(gpuWorld, &entityPool, sceneCamera(scene), settings);
     logInfo("rendered ", settings.width, "x", settings.height, " in ", timings.totalMs, " ms GPU");
 
     writePng(out, settings.width, settings.height, renderer.readColor());

@@ -11,6 +11,8 @@
 #include "gpu/context.h"
 #include "io/image_io.h"
 #include "io/scene.h"
+#include "io/scene_entities.h"
+#include "voxel/components.h"
 #include "io/scene_world.h"
 #include "tools/commands.h"
 
@@ -27,29 +29,6 @@ nlohmann::json vec3Json(glm::vec3 v) { return nlohmann::json::array({v.x, v.y, v
 // Voxels of an entity's own volume as its shape describes it: a box fills its size; a sphere covers
 // the voxels of a cube of edge 2*ceil(radius) whose centres lie within the radius of the cube's
 // centre (the fill_sphere rule); file shapes are loaded.
-uint64_t entityVoxelCount(const EntityDesc& entity)
-{
-    switch (entity.shape.kind) {
-    case ShapeDesc::Kind::Box:
-        return uint64_t(entity.shape.size.x) * uint64_t(entity.shape.size.y) * uint64_t(entity.shape.size.z);
-    case ShapeDesc::Kind::Sphere: {
-        const int edge = 2 * int(std::ceil(entity.shape.radius));
-        const double centre = edge * 0.5, r2 = double(entity.shape.radius) * double(entity.shape.radius);
-        uint64_t count = 0;
-        for (int z = 0; z < edge; ++z)
-            for (int y = 0; y < edge; ++y)
-                for (int x = 0; x < edge; ++x) {
-                    const double dx = x + 0.5 - centre, dy = y + 0.5 - centre, dz = z + 0.5 - centre;
-                    if ((dx * dx + dy * dy) + dz * dz <= r2) ++count;
-                }
-        return count;
-    }
-    case ShapeDesc::Kind::Vdb:
-    case ShapeDesc::Kind::File:
-        return loadVolumeFile(entity.shape.path, entity.shape.grid, entity.material).solidCount();
-    }
-    return 0;
-}
 
 } // namespace
 
@@ -72,6 +51,9 @@ int runSimulate(const Args& args)
     contextDesc.device = flagValue(args, "--device");
     gpu::Context context(contextDesc);
     WorldSimulation simulation(context, scene);
+    Registry registry;
+    std::vector<Entity> entityIds = spawnSceneEntities(scene, registry);
+    simulation.attachEntities(&registry);
     uint64_t moved = 0;
     for (int step = 0; step < steps; ++step) {
         simulation.advanceFrame();
@@ -89,18 +71,20 @@ int runSimulate(const Args& args)
     // Entities do not move yet (the physics issue simulates them): they are listed as the scene
     // places them, so the file's format is the one later versions fill in.
     nlohmann::json entities = nlohmann::json::array();
-    for (const EntityDesc& entity : scene.entities) {
-        const glm::quat q = entity.rotation;
-        const uint64_t voxels = entityVoxelCount(entity);
-        entities.push_back({{"name", entity.name},
-                            {"position", vec3Json(entity.position)},
+    for (Entity id : entityIds) {
+        const Transform& transform = registry.get<Transform>(id);
+        const Motion& motion = registry.get<Motion>(id);
+        const glm::quat q = transform.rotation;
+        const uint64_t voxels = registry.get<VoxelBody>(id).volume.solidCount(); // after entity edits
+        entities.push_back({{"name", registry.get<EntityName>(id).name},
+                            {"position", vec3Json(transform.position)},
                             {"rotation", {q.w, q.x, q.y, q.z}},
-                            {"velocity", vec3Json(entity.velocity)},
-                            {"angular_velocity", vec3Json(entity.angularVelocity)},
+                            {"velocity", vec3Json(motion.velocity)},
+                            {"angular_velocity", vec3Json(motion.angularVelocity)},
                             {"voxel_count", voxels},
                             {"mass", double(voxels)},
-                            {"dynamic", entity.dynamic},
-                            {"asleep", !entity.dynamic}});
+                            {"dynamic", motion.dynamic},
+                            {"asleep", !motion.dynamic}});
     }
     state["entities"] = entities;
     state["physics_simulated"] = false;

@@ -4,7 +4,10 @@
 // fallingTickCpu below) matches every target cell with at most one source, so no voxel is lost or
 // duplicated. Only scheduled 8^3 bricks are processed: those woken by edits or by last tick's moves,
 // plus the bricks their voxels can move into; a brick that changed runs once more so old and new
-// agree there again, then goes quiet.
+// agree there again, then goes quiet. A tick is four dispatches: compact the pending bricks into a
+// list (falling_compact.comp), the voxels of the listed bricks (falling_tick.comp, indirect), the
+// per-brick octree update and wake-ups (falling_finish.comp, indirect); a seed pass
+// (falling_seed.comp) wakes every brick holding loose material after a load or palette change.
 #pragma once
 #include <array>
 #include <cstdint>

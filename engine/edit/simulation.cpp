@@ -1,6 +1,8 @@
 // WorldSimulation: frame loop of the world's edits and moving voxels, one submit per frame.
 #include "edit/simulation.h"
 
+#include "edit/entity_edits.h"
+
 #include <algorithm>
 
 #include "core/error.h"
@@ -28,14 +30,14 @@ void WorldSimulation::advanceFrame()
 {
     while (nextTimedEdit_ < timedEdits_.size() && timedEdits_[nextTimedEdit_].frame <= frame_) {
         const EditDesc& edit = timedEdits_[nextTimedEdit_];
-        if (!edit.target.empty())
-            throw Error(concat(sceneName_, ": edits[", editIndex_[nextTimedEdit_], "]: target \"", edit.target,
-                               "\": entity targets need the entity system"));
-        if (edit.frame == frame_) queue_.push(edit.command);
+        if (edit.frame == frame_) queue_.push(edit.command, edit.target);
         ++nextTimedEdit_;
     }
-    for (const std::string& target : queue_.targets())
-        if (!target.empty()) throw Error(concat("edit queue: target \"", target, "\": entity targets need the entity system"));
+    for (const std::string& target : queue_.targets()) {
+        if (target.empty() || target == "world") continue;
+        require(entities_ != nullptr, concat(sceneName_, ": edit target \"", target, "\": no entities attached to this simulation"));
+        for (const EditCommand& command : queue_.take(target)) applyEntityEdit(*entities_, target, command, sceneName_);
+    }
     const std::vector<EditCommand> edits = queue_.take();
     context_.submitAndWait([&](VkCommandBuffer cmd) {
         if (!edits.empty()) editor_->recordApply(cmd, edits);

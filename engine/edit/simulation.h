@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/ecs.h"
 #include "edit/edit_queue.h"
 #include "edit/falling_voxels.h"
 #include "edit/gpu_editor.h"
@@ -46,9 +47,11 @@ public:
     WorldSimulation(gpu::Context& context, const Scene& scene) : WorldSimulation(context, simulationDesc(scene)) {}
 
     // Applies the timed edits whose frame is frame() and the queued ones, runs one moving-voxel tick,
-    // and advances frame() by one. An edit naming an entity is an Error: entity targets come with the
-    // entity system.
+    // and advances frame() by one. Edits naming an entity go to that entity's voxel body in the
+    // attached registry (an Error when none is attached or no entity has that name).
     void advanceFrame();
+    // Entities that edits may target (EntityName + VoxelBody); nullptr detaches.
+    void attachEntities(Registry* registry) { entities_ = registry; }
     int frame() const { return frame_; }
     const FrameReport& lastFrame() const { return lastFrame_; }
 
@@ -74,6 +77,7 @@ private:
     EditQueue queue_;
     int frame_ = 0;
     FrameReport lastFrame_;
+    Registry* entities_ = nullptr;
 };
 
 } // namespace voxel

@@ -43,13 +43,4 @@ std::vector<Entity> spawnSceneEntities(const Scene& scene, Registry& registry)
     return created;
 }
 
-Entity findEntity(Registry& registry, const std::string& name)
-{
-    Entity found = Entity::null();
-    registry.view<EntityName>().each([&](Entity e, EntityName& n) {
-        if (n.name == name) found = e;
-    });
-    return found;
-}
-
 } // namespace voxel

@@ -4,14 +4,12 @@
 #include <vector>
 
 #include "core/ecs.h"
+#include "edit/entity_edits.h" // findEntity
 #include "io/scene.h"
 
 namespace voxel {
 
 // Returns the created entities in scene order.
 std::vector<Entity> spawnSceneEntities(const Scene& scene, Registry& registry);
-
-// The entity named `name`, or Entity::null().
-Entity findEntity(Registry& registry, const std::string& name);
 
 } // namespace voxel

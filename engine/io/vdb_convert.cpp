@@ -147,11 +147,23 @@ std::string ruleText(VdbSolidRule rule, float threshold)
     }
 }
 
+// Fills `width` bytes; rows of 8 (the tiles inside the leaves' parents, the most common) as one store.
+inline void fillRow(MaterialId* dst, MaterialId material, size_t width)
+{
+    if (width == 8) {
+        const uint64_t pattern = uint64_t(material) * 0x0101010101010101ULL;
+        std::memcpy(dst, &pattern, 8);
+    } else {
+        std::memset(dst, material, width);
+    }
+}
+
 // The direct path: engine voxel (x,y,z) is grid voxel origin + (x,y,z). The solid voxels' bounds are
 // found from the tree first, so the volume is allocated once at its final size (on machines where a
-// page fault is slow, a second full-size buffer for cropping costs more than the whole copy).
+// page fault is slow, a second full-size buffer for cropping costs more than the whole copy), and the
+// solid count is kept while filling.
 template <VdbSolidRule Rule, typename GridT>
-VoxelVolume importDirect(const GridT& grid, const CoordBBox& active, Coord& origin,
+VoxelVolume importDirect(const GridT& grid, const CoordBBox& active, Coord& origin, uint64_t& solidCount,
                          const Classify<Rule, typename GridT::ValueType>& classify, const VdbImportOptions& options,
                          int threads, const std::string& what)
 {
@@ -180,41 +192,47 @@ VoxelVolume importDirect(const GridT& grid, const CoordBBox& active, Coord& orig
         const MaterialId material = classify(value, isActive);
         if (material != background) tiles.push_back({tileBox, material});
     };
+    // An internal node's tiles within the box only: a top-level node spans 4096^3 voxels in 32768
+    // slots, of which a typical grid's box touches a few dozen.
+    auto addTilesOf = [&](const auto& node) {
+        using NodeT = std::decay_t<decltype(node)>;
+        constexpr int childLog2 = int(NodeT::ChildNodeType::TOTAL), log2 = int(NodeT::LOG2DIM);
+        CoordBBox b = node.getNodeBoundingBox();
+        b.intersect(active);
+        if (b.empty()) return;
+        const Coord lo = (b.min() - node.origin()) >> childLog2, hi = (b.max() - node.origin()) >> childLog2;
+        for (int i = lo.x(); i <= hi.x(); ++i)
+            for (int j = lo.y(); j <= hi.y(); ++j)
+                for (int k = lo.z(); k <= hi.z(); ++k) {
+                    const openvdb::Index n = openvdb::Index((i << (2 * log2)) | (j << log2) | k);
+                    if (node.isChildMaskOn(n)) continue;
+                    addTile(node.origin() + Coord(i << childLog2, j << childLog2, k << childLog2), 1 << childLog2,
+                            node.getTable()[n].getValue(), node.isValueMaskOn(n));
+                }
+    };
     for (auto it = root.cbeginValueAll(); it; ++it) addTile(it.getCoord(), int(Node5::DIM), *it, it.isValueOn());
     for (auto c5 = root.cbeginChildOn(); c5; ++c5) {
         const Node5& n5 = *c5;
         if (!active.hasOverlap(n5.getNodeBoundingBox())) continue;
-        for (auto t = n5.cbeginValueAll(); t; ++t) addTile(t.getCoord(), int(Node4::DIM), *t, t.isValueOn());
+        addTilesOf(n5);
         for (auto c4 = n5.cbeginChildOn(); c4; ++c4) {
             const Node4& n4 = *c4;
             if (!active.hasOverlap(n4.getNodeBoundingBox())) continue;
-            for (auto t = n4.cbeginValueAll(); t; ++t) addTile(t.getCoord(), int(LeafT::DIM), *t, t.isValueOn());
+            addTilesOf(n4);
             for (auto leaf = n4.cbeginChildOn(); leaf; ++leaf)
                 if (active.hasOverlap(leaf->getNodeBoundingBox())) leaves.push_back(&*leaf);
         }
     }
 
-    // Calls row(y, z, xBegin, materials) for every row of `leaf` inside `clip`; materials[i] is voxel
-    // (xBegin + i, y, z).
-    auto forLeafRows = [&](const LeafT& leaf, const CoordBBox& clip, auto&& row) {
-        CoordBBox b = leaf.getNodeBoundingBox();
-        b.intersect(clip);
-        if (b.empty()) return;
-        const Coord o = leaf.origin();
+    // A leaf's 512 materials in the leaf's own order (offset = x << 6 | y << 3 | z): one pass over
+    // contiguous values, which the compiler can vectorise; rows are gathered from it afterwards.
+    auto classifyLeaf = [&](const LeafT& leaf, MaterialId* out) {
         const auto& mask = leaf.getValueMask();
-        MaterialId materials[8];
-        for (int z = b.min().z(); z <= b.max().z(); ++z) {
-            for (int y = b.min().y(); y <= b.max().y(); ++y) {
-                const openvdb::Index base = (openvdb::Index(y - o.y()) << 3) | openvdb::Index(z - o.z());
-                for (int x = b.min().x(); x <= b.max().x(); ++x) {
-                    const openvdb::Index offset = (openvdb::Index(x - o.x()) << 6) | base;
-                    if constexpr (std::is_same_v<ValueT, bool>)
-                        materials[x - b.min().x()] = classify(leaf.getValue(offset), mask.isOn(offset));
-                    else
-                        materials[x - b.min().x()] = classify(leaf.buffer().data()[offset], mask.isOn(offset));
-                }
-                row(y, z, b.min().x(), b.max().x() - b.min().x() + 1, materials);
-            }
+        if constexpr (std::is_same_v<ValueT, bool>) {
+            for (openvdb::Index i = 0; i < LeafT::SIZE; ++i) out[i] = classify(leaf.getValue(i), mask.isOn(i));
+        } else {
+            const ValueT* values = leaf.buffer().data();
+            for (openvdb::Index i = 0; i < LeafT::SIZE; ++i) out[i] = classify(values[i], mask.isOn(i));
         }
     };
 
@@ -230,14 +248,18 @@ VoxelVolume importDirect(const GridT& grid, const CoordBBox& active, Coord& orig
         std::vector<CoordBBox> partBounds(parts);
         runChunks(threads, parts, [&](size_t part) {
             CoordBBox& bounds = partBounds[part];
+            MaterialId m[LeafT::SIZE];
             for (size_t i = part; i < leaves.size(); i += parts) {
                 CoordBBox leafBox = leaves[i]->getNodeBoundingBox();
                 leafBox.intersect(active);
                 if (tileBounds.isInside(leafBox) || bounds.isInside(leafBox)) continue;
-                forLeafRows(*leaves[i], active, [&](int y, int z, int x0, int n, const MaterialId* m) {
-                    for (int k = 0; k < n; ++k)
-                        if (m[k] != kEmpty) bounds.expand(Coord(x0 + k, y, z));
-                });
+                classifyLeaf(*leaves[i], m);
+                const Coord o = leaves[i]->origin();
+                for (int x = leafBox.min().x(); x <= leafBox.max().x(); ++x)
+                    for (int y = leafBox.min().y(); y <= leafBox.max().y(); ++y)
+                        for (int z = leafBox.min().z(); z <= leafBox.max().z(); ++z)
+                            if (m[((x - o.x()) << 6) | ((y - o.y()) << 3) | (z - o.z())] != kEmpty)
+                                bounds.expand(Coord(x, y, z));
             }
         }, options.progress, 0.3f, 0.4f);
         for (const CoordBBox& b : partBounds) solid.expand(b);
@@ -266,24 +288,49 @@ VoxelVolume importDirect(const GridT& grid, const CoordBBox& active, Coord& orig
     MaterialId* data = out.data().data();
     auto at = [&](int x, int y, int z) { return size_t(x - lo.x()) + sx * size_t(y - lo.y()) + sxy * size_t(z - lo.z()); };
 
+    // Each chunk counts the voxels it paints solid and, where the background is solid, those it empties.
+    std::vector<int64_t> countChange(size_t(numChunks), 0);
     runChunks(threads, size_t(numChunks), [&](size_t chunk) {
         CoordBBox clip = solid;
         clip.min().z() = std::max(z0 + int(chunk) * slab, solid.min().z());
         clip.max().z() = std::min(z0 + int(chunk + 1) * slab - 1, solid.max().z());
+        int64_t change = 0;
         for (const Tile& tile : tiles) {
             CoordBBox b = tile.box;
             b.intersect(clip);
             if (b.empty()) continue;
             const size_t width = size_t(b.max().x() - b.min().x() + 1);
             for (int z = b.min().z(); z <= b.max().z(); ++z)
-                for (int y = b.min().y(); y <= b.max().y(); ++y)
-                    std::memset(&data[at(b.min().x(), y, z)], tile.material, width);
+                for (int y = b.min().y(); y <= b.max().y(); ++y) fillRow(&data[at(b.min().x(), y, z)], tile.material, width);
+            change += (int64_t(tile.material != kEmpty) - int64_t(background != kEmpty)) * int64_t(b.volume());
         }
-        for (const LeafT* leaf : leavesPerChunk[chunk])
-            forLeafRows(*leaf, clip, [&](int y, int z, int x0, int n, const MaterialId* m) {
-                std::memcpy(&data[at(x0, y, z)], m, size_t(n));
-            });
-    }, options.progress, 0.4f, 0.85f);
+        MaterialId m[LeafT::SIZE];
+        for (const LeafT* leaf : leavesPerChunk[chunk]) {
+            CoordBBox b = leaf->getNodeBoundingBox();
+            b.intersect(clip);
+            if (b.empty()) continue;
+            classifyLeaf(*leaf, m);
+            const Coord o = leaf->origin();
+            int64_t solidHere = 0;
+            for (int z = b.min().z(); z <= b.max().z(); ++z) {
+                for (int y = b.min().y(); y <= b.max().y(); ++y) {
+                    MaterialId* row = &data[at(b.min().x(), y, z)];
+                    const int base = ((y - o.y()) << 3) | (z - o.z());
+                    for (int x = b.min().x(); x <= b.max().x(); ++x) {
+                        const MaterialId material = m[((x - o.x()) << 6) | base];
+                        row[x - b.min().x()] = material;
+                        solidHere += material != kEmpty;
+                    }
+                }
+            }
+            change += background == kEmpty ? solidHere : solidHere - int64_t(b.volume());
+        }
+        countChange[chunk] = change;
+    }, options.progress, 0.4f, 0.9f);
+
+    int64_t count = background == kEmpty ? 0 : int64_t(solid.volume());
+    for (int64_t change : countChange) count += change;
+    solidCount = uint64_t(count);
     return out;
 }
 
@@ -415,6 +462,12 @@ bool uniformScaleTranslate(const openvdb::math::Transform& xf, double& scale)
 
 
 template <VdbSolidRule Rule, typename GridT>
+MaterialId background(const GridT& grid, const Classify<Rule, typename GridT::ValueType>& classify)
+{
+    return classify(grid.tree().background(), false);
+}
+
+template <VdbSolidRule Rule, typename GridT>
 VdbImportResult convertWithRule(const GridT& grid, const VdbImportOptions& options, const std::string& what,
                                 float threshold, int threads)
 {
@@ -456,10 +509,13 @@ VdbImportResult convertWithRule(const GridT& grid, const VdbImportOptions& optio
 
     VoxelVolume full;
     glm::i64vec3 first(0);
+    uint64_t solidCount = 0;
+    bool bounded = false; // the volume already spans exactly its solid voxels
     if (uniform && std::abs(spacing - gridScale) <= 1e-6 * gridScale) {
         Coord origin;
-        full = importDirect<Rule>(grid, active, origin, classify, options, threads, what);
+        full = importDirect<Rule>(grid, active, origin, solidCount, classify, options, threads, what);
         first = glm::i64vec3(origin.x(), origin.y(), origin.z());
+        bounded = background(grid, classify) == kEmpty;
     } else {
         // World bounds of the active voxels' extent (voxel centres sit at integer index coordinates).
         Vec3d wmin(std::numeric_limits<double>::infinity()), wmax(-std::numeric_limits<double>::infinity());
@@ -495,7 +551,14 @@ VdbImportResult convertWithRule(const GridT& grid, const VdbImportOptions& optio
         result.resampled = true;
     }
 
-    const SolidBounds bounds = solidBounds(full, threads);
+    SolidBounds bounds;
+    if (bounded) {
+        bounds.count = solidCount;
+        bounds.min = glm::ivec3(0);
+        bounds.max = full.size() - 1;
+    } else {
+        bounds = solidBounds(full, threads);
+    }
     if (bounds.count == 0)
         throw Error(concat(what, ": no voxel is solid under the ", ruleText(Rule, threshold)));
     if (options.progress) options.progress(0.95f);

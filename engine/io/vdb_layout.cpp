@@ -602,16 +602,22 @@ std::string isolateGrid(const FileLayout& layout, int index)
         for (int i = 0; i < 3; ++i) put<int64_t>(out, 0); // stream offsets: io::Stream does not use them
         put<uint32_t>(out, g->compression);
         // Only metadata whose OpenVDB reader is a plain copy goes through; "__delayedload" and unknown
-        // types (sizes and counts of their own inside) are dropped.
+        // types (sizes and counts of their own inside) are dropped. OpenVDB takes a grid's half-float
+        // flag from its "is_saved_as_half_float" metadata once that is read, not from the type name the
+        // walker went by: the entry is rewritten from the type name so that both read the same layout.
+        const std::string halfKey = "is_saved_as_half_float";
         std::vector<const MetaEntry*> kept;
         for (const MetaEntry& entry : g->metadata)
-            if (entry.type == "string" || fixedMetaSize(entry.type)) kept.push_back(&entry);
-        put<uint32_t>(out, uint32_t(kept.size()));
+            if ((entry.type == "string" || fixedMetaSize(entry.type)) && entry.name != halfKey) kept.push_back(&entry);
+        put<uint32_t>(out, uint32_t(kept.size() + 1));
         for (const MetaEntry* entry : kept) {
             putString(out, entry->name);
             putString(out, entry->type);
             putString(out, entry->value);
         }
+        putString(out, halfKey);
+        putString(out, "bool");
+        putString(out, g->halfFloat ? std::string_view("\1", 1) : std::string_view("\0", 1));
         out.append(g->transform);
         out.append(g->tree);
     }
