@@ -3,6 +3,7 @@
 // binary needs only the Vulkan loader so it can be carried to a GPU machine.
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 #include "core/error.h"
@@ -214,27 +215,20 @@ int runBench(const Args& args)
 
     std::vector<BenchRow> rows;
     std::string device = "cpu";
-    if (wanted("render")) {
-        gpu::ContextDesc desc;
-        desc.device = flagValue(args, "--device");
-        gpu::Context context(desc);
-        device = context.deviceName();
-        benchRender(context, options, frames, rows);
-    }
-    if (wanted("entities")) {
-        gpu::ContextDesc desc;
-        desc.device = flagValue(args, "--device");
-        gpu::Context context(desc);
-        device = context.deviceName();
-        benchEntities(context, options, frames, rows);
-    }
-    if (wanted("edit")) {
-        gpu::ContextDesc desc;
-        desc.device = flagValue(args, "--device");
-        gpu::Context context(desc);
-        device = context.deviceName();
-        benchEdit(context, options, rows);
-    }
+    // One Vulkan context for all GPU suites, made only if one of them runs.
+    std::unique_ptr<gpu::Context> context;
+    auto gpuContext = [&]() -> gpu::Context& {
+        if (!context) {
+            gpu::ContextDesc desc;
+            desc.device = flagValue(args, "--device");
+            context = std::make_unique<gpu::Context>(desc);
+            device = context->deviceName();
+        }
+        return *context;
+    };
+    if (wanted("render")) benchRender(gpuContext(), options, frames, rows);
+    if (wanted("entities")) benchEntities(gpuContext(), options, frames, rows);
+    if (wanted("edit")) benchEdit(gpuContext(), options, rows);
     if (wanted("import")) benchImport(options, rows);
     if (wanted("ecs")) benchEcs(options, rows);
     if (hasFlag(args, "--json")) printJson(rows, device);

@@ -49,15 +49,8 @@
 
 #define PICK_GROUP 64
 
-#ifdef __cplusplus
-#include <cstdint>
-#include <glm/glm.hpp>
-namespace voxel::gpu {
-using vec4 = glm::vec4;
-using ivec4 = glm::ivec4;
-using uvec4 = glm::uvec4;
-using uint = uint32_t;
-#endif
+#include "shared_prelude.h"
+VOXEL_SHARED_BEGIN
 
 struct GpuEdit {
     ivec4 op;        /* x: EDIT_OP_*, y: material, z: region: byte offset of its voxels, w: unused */
@@ -79,7 +72,5 @@ struct PickHit {
     vec4 distance;   /* x: distance along the unit direction to the voxel's entry */
 };
 
-#ifdef __cplusplus
-} /* namespace voxel::gpu */
-#endif
+VOXEL_SHARED_END
 #endif

@@ -31,18 +31,8 @@
 #define RAYCAST_GROUP_Y 8
 #define OCTREE_BUILD_GROUP 8
 
-#ifdef __cplusplus
-#include <cstdint>
-#include <glm/glm.hpp>
-namespace voxel::gpu {
-using vec4 = glm::vec4;
-using ivec4 = glm::ivec4;
-using uvec4 = glm::uvec4;
-using uint = uint32_t;
-#define VOXEL_ALIGN alignas(16)
-#else
-#define VOXEL_ALIGN
-#endif
+#include "shared_prelude.h"
+VOXEL_SHARED_BEGIN
 
 struct OctreeInfo {
     ivec4 volume;                       /* xyz: volume size in voxels, w: level count */
@@ -84,7 +74,5 @@ struct RenderParams {
     OctreeInfo octree;
 };
 
-#ifdef __cplusplus
-} /* namespace voxel::gpu */
-#endif
+VOXEL_SHARED_END
 #endif
