@@ -6,7 +6,7 @@ packages=(
   cmake g++ make pkg-config
   libvulkan-dev vulkan-tools mesa-vulkan-drivers vulkan-validationlayers glslang-tools
   libglfw3-dev libglm-dev nlohmann-json3-dev libstb-dev libzstd-dev
-  libopenvdb-dev libopenvdb-tools
+  libopenvdb-dev libopenvdb-tools libboost-dev
   libgtest-dev libbenchmark-dev
   xvfb xauth
 )

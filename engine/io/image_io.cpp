@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -55,15 +56,6 @@ void checkImageSize(const fs::path& path, int width, int height, size_t have, si
                    size_t(width) * size_t(height) * perPixel, ")"));
 }
 
-std::string readWholeFile(const fs::path& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    require(bool(in), concat(path.string(), ": cannot open: ", std::strerror(errno)));
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    require(!in.bad(), concat(path.string(), ": read error"));
-    return bytes;
-}
-
 uint32_t byteSwap(uint32_t v)
 {
     return (v >> 24) | ((v >> 8) & 0xFF00u) | ((v << 8) & 0xFF0000u) | (v << 24);
@@ -72,6 +64,22 @@ uint32_t byteSwap(uint32_t v)
 std::string systemError(const char* what) { return concat(what, ": ", std::strerror(errno)); }
 
 } // namespace
+
+std::string readFileBytes(const fs::path& path, size_t maxBytes)
+{
+    const std::string name = path.string();
+    std::error_code ec;
+    require(!fs::is_directory(path, ec), concat(name, ": is a directory, not a file"));
+    std::ifstream in(path, std::ios::binary);
+    require(bool(in), concat(name, ": cannot open: ", std::strerror(errno)));
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    in.seekg(0, std::ios::beg);
+    require(size >= 0, concat(name, ": cannot read its size"));
+    std::string bytes(std::min<size_t>(size_t(size), maxBytes), '\0');
+    require(bytes.empty() || bool(in.read(bytes.data(), std::streamsize(bytes.size()))), concat(name, ": read error"));
+    return bytes;
+}
 
 void writeFileAtomic(const fs::path& path, const std::string& bytes)
 {
@@ -137,7 +145,7 @@ void writePfm(const fs::path& path, int width, int height, const std::vector<flo
 
 FloatImage readPfm(const fs::path& path)
 {
-    const std::string bytes = readWholeFile(path);
+    const std::string bytes = readFileBytes(path);
     const std::string name = path.string();
     // Header: three whitespace-separated tokens after the magic, then exactly one whitespace byte.
     size_t pos = 0;
@@ -189,7 +197,7 @@ FloatImage readPfm(const fs::path& path)
 
 RgbaImage readPng(const fs::path& path)
 {
-    const std::string bytes = readWholeFile(path);
+    const std::string bytes = readFileBytes(path);
     require(bytes.size() < size_t(1) << 31, concat(path.string(), ": PNG file too large"));
     int width = 0, height = 0, channels = 0;
     stbi_uc* pixels = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), int(bytes.size()),

@@ -12,6 +12,9 @@ namespace voxel {
 // On any failure the temporary file is removed and Error names the path and the reason.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& bytes);
 
+// The file's bytes (at most maxBytes of them); one Error naming the file if it cannot be read.
+std::string readFileBytes(const std::filesystem::path& path, size_t maxBytes = SIZE_MAX);
+
 // 8-bit RGBA PNG; rgba holds width * height * 4 bytes, top row first.
 void writePng(const std::filesystem::path& path, int width, int height, const std::vector<uint8_t>& rgba);
 

@@ -1,6 +1,8 @@
 // Native volume files: encoding, strict decoding and atomic writing (format in docs/native-format.md).
 #include "io/native_volume.h"
 
+#include "io/image_io.h"
+
 #include <atomic>
 #include <bit>
 #include <cerrno>
@@ -119,21 +121,6 @@ uint64_t payloadChecksum(std::string_view bytes, const Header& h)
     return checksum64(bytes.data() + kNativeVolumeHeaderBytes, size_t(h.packedBytes), headerHash);
 }
 
-std::string readFile(const std::filesystem::path& file, size_t maxBytes)
-{
-    const std::string name = file.string();
-    std::error_code ec;
-    if (std::filesystem::is_directory(file, ec)) throw Error(concat(name, ": is a directory, not a file"));
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw Error(concat(name, ": cannot open: ", std::strerror(errno)));
-    in.seekg(0, std::ios::end);
-    const std::streamoff size = in.tellg();
-    in.seekg(0, std::ios::beg);
-    if (size < 0) throw Error(concat(name, ": cannot read its size"));
-    std::string bytes(std::min<size_t>(size_t(size), maxBytes), '\0');
-    if (!bytes.empty() && !in.read(bytes.data(), std::streamsize(bytes.size()))) throw Error(concat(name, ": read error"));
-    return bytes;
-}
 
 uint64_t fileSize(const std::filesystem::path& file)
 {
@@ -378,7 +365,7 @@ bool isNativeVolumeFile(const std::filesystem::path& file)
 NativeVolumeHeader readNativeVolumeHeader(const std::filesystem::path& file)
 {
     const uint64_t size = fileSize(file);
-    const std::string head = readFile(file, kNativeVolumeHeaderBytes);
+    const std::string head = readFileBytes(file, kNativeVolumeHeaderBytes);
     const Header h = checkHeader(head, size, file.string());
     NativeVolumeHeader out;
     out.version = h.version;
@@ -393,7 +380,7 @@ VoxelVolume readNativeVolume(const std::filesystem::path& file, Palette* palette
 {
     // The header is checked before the rest is read, so a huge foreign file is never loaded whole.
     readNativeVolumeHeader(file);
-    return decodeNativeVolume(readFile(file, SIZE_MAX), file.string(), paletteOut, headerOut);
+    return decodeNativeVolume(readFileBytes(file), file.string(), paletteOut, headerOut);
 }
 
 void writeNativeVolume(const std::filesystem::path& file, const VoxelVolume& volume, const Palette* palette)

@@ -3,6 +3,8 @@
 // checked, and converted (vdb_convert.cpp). OpenVDB never sees the original bytes.
 #include "io/vdb_import.h"
 
+#include "io/image_io.h"
+
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -35,21 +37,6 @@ namespace {
 static_assert(vdb::kMaxFileVersion == openvdb::OPENVDB_FILE_VERSION,
               "vdb_layout.cpp walks the file layout of this OpenVDB version; check it against the new reader");
 
-std::string readWholeFile(const std::filesystem::path& file)
-{
-    const std::string name = file.string();
-    std::error_code ec;
-    if (std::filesystem::is_directory(file, ec)) throw Error(concat(name, ": is a directory, not a file"));
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw Error(concat(name, ": cannot open: ", std::strerror(errno)));
-    in.seekg(0, std::ios::end);
-    const std::streamoff size = in.tellg();
-    if (size < 0) throw Error(concat(name, ": cannot read its size"));
-    in.seekg(0, std::ios::beg);
-    std::string bytes(size_t(size), '\0');
-    if (size > 0 && !in.read(bytes.data(), size)) throw Error(concat(name, ": read error"));
-    return bytes;
-}
 
 std::string displayName(const vdb::GridLayout& g)
 {
@@ -282,14 +269,14 @@ VdbImportResult importVdbBytes(std::string_view bytes, const std::string& name, 
 
 VdbFileInfo inspectVdbFile(const std::filesystem::path& file)
 {
-    return inspectVdbBytes(readWholeFile(file), file.string());
+    return inspectVdbBytes(readFileBytes(file), file.string());
 }
 
 std::vector<VdbGridInfo> inspectVdb(const std::filesystem::path& file) { return inspectVdbFile(file).grids; }
 
 VdbImportResult importVdb(const std::filesystem::path& file, const VdbImportOptions& options)
 {
-    return importVdbBytes(readWholeFile(file), file.string(), options);
+    return importVdbBytes(readFileBytes(file), file.string(), options);
 }
 
 } // namespace voxel
