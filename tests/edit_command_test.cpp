@@ -92,46 +92,15 @@ void checkAgainstBruteForce(const EditCommand& edit, glm::ivec3 size = {19, 23, 
     EXPECT_GE(covered, 0);
 }
 
-EditCommand sphere(EditOp op, glm::vec3 center, float radius, MaterialId material = 0)
-{
-    EditCommand e;
-    e.op = op;
-    e.center = center;
-    e.radius = radius;
-    e.material = material;
-    return e;
-}
-
-EditCommand box(EditOp op, glm::ivec3 min, glm::ivec3 max, MaterialId material = 0)
-{
-    EditCommand e;
-    e.op = op;
-    e.min = min;
-    e.max = max;
-    e.material = material;
-    return e;
-}
-
-EditCommand capsule(EditOp op, glm::vec3 from, glm::vec3 to, float radius, MaterialId material = 0)
-{
-    EditCommand e;
-    e.op = op;
-    e.from = from;
-    e.to = to;
-    e.radius = radius;
-    e.material = material;
-    return e;
-}
-
 TEST(EditCommand, EveryOpMatchesBruteForce)
 {
-    checkAgainstBruteForce(sphere(EditOp::FillSphere, {9.3f, 11.7f, 8.1f}, 6.2f, 7));
-    checkAgainstBruteForce(sphere(EditOp::CarveSphere, {9.5f, 11.5f, 8.5f}, 5.0f));
-    checkAgainstBruteForce(sphere(EditOp::Paint, {4.0f, 4.0f, 4.0f}, 7.5f, 9));
-    checkAgainstBruteForce(box(EditOp::FillBox, {2, 3, 4}, {11, 9, 13}, 3));
-    checkAgainstBruteForce(box(EditOp::CarveBox, {0, 0, 0}, {19, 5, 17}));
-    checkAgainstBruteForce(capsule(EditOp::FillCapsule, {1.2f, 2.0f, 3.3f}, {17.0f, 20.5f, 12.0f}, 2.5f, 4));
-    checkAgainstBruteForce(capsule(EditOp::CarveCapsule, {15.0f, 3.0f, 2.0f}, {2.0f, 19.0f, 14.0f}, 3.0f));
+    checkAgainstBruteForce(sphereEdit(EditOp::FillSphere, {9.3f, 11.7f, 8.1f}, 6.2f, 7));
+    checkAgainstBruteForce(sphereEdit(EditOp::CarveSphere, {9.5f, 11.5f, 8.5f}, 5.0f));
+    checkAgainstBruteForce(sphereEdit(EditOp::Paint, {4.0f, 4.0f, 4.0f}, 7.5f, 9));
+    checkAgainstBruteForce(boxEdit(EditOp::FillBox, {2, 3, 4}, {11, 9, 13}, 3));
+    checkAgainstBruteForce(boxEdit(EditOp::CarveBox, {0, 0, 0}, {19, 5, 17}));
+    checkAgainstBruteForce(capsuleEdit(EditOp::FillCapsule, {1.2f, 2.0f, 3.3f}, {17.0f, 20.5f, 12.0f}, 2.5f, 4));
+    checkAgainstBruteForce(capsuleEdit(EditOp::CarveCapsule, {15.0f, 3.0f, 2.0f}, {2.0f, 19.0f, 14.0f}, 3.0f));
     EditCommand set;
     set.op = EditOp::SetVoxel;
     set.at = {5, 6, 7};
@@ -166,55 +135,55 @@ TEST(EditCommand, SphereCoversByVoxelCentreDistance)
 {
     VoxelVolume volume({16, 16, 16});
     // Centred on a voxel corner, the 8 surrounding voxel centres are sqrt(0.75) away.
-    EXPECT_EQ(applyEdit(volume, sphere(EditOp::FillSphere, {8, 8, 8}, 0.86f, 1)), 0);
-    EXPECT_EQ(applyEdit(volume, sphere(EditOp::FillSphere, {8, 8, 8}, 0.87f, 1)), 8);
+    EXPECT_EQ(applyEdit(volume, sphereEdit(EditOp::FillSphere, {8, 8, 8}, 0.86f, 1)), 0);
+    EXPECT_EQ(applyEdit(volume, sphereEdit(EditOp::FillSphere, {8, 8, 8}, 0.87f, 1)), 8);
     volume = VoxelVolume({16, 16, 16});
     // Centred on a voxel centre: radius 0 covers that voxel; radius 1 adds its 6 face neighbours
     // (distance exactly 1 counts, <= radius).
-    EXPECT_EQ(applyEdit(volume, sphere(EditOp::FillSphere, {8.5f, 8.5f, 8.5f}, 0.0f, 1)), 1);
+    EXPECT_EQ(applyEdit(volume, sphereEdit(EditOp::FillSphere, {8.5f, 8.5f, 8.5f}, 0.0f, 1)), 1);
     EXPECT_EQ(volume.at({8, 8, 8}), 1);
-    EXPECT_EQ(applyEdit(volume, sphere(EditOp::FillSphere, {8.5f, 8.5f, 8.5f}, 1.0f, 1)), 6);
-    EXPECT_EQ(applyEdit(volume, sphere(EditOp::FillSphere, {8.5f, 8.5f, 8.5f}, std::sqrt(2.0f) + 1e-5f, 1)), 12);
+    EXPECT_EQ(applyEdit(volume, sphereEdit(EditOp::FillSphere, {8.5f, 8.5f, 8.5f}, 1.0f, 1)), 6);
+    EXPECT_EQ(applyEdit(volume, sphereEdit(EditOp::FillSphere, {8.5f, 8.5f, 8.5f}, std::sqrt(2.0f) + 1e-5f, 1)), 12);
     EXPECT_EQ(volume.solidCount(), 19u);
-    EXPECT_EQ(applyEdit(volume, sphere(EditOp::CarveSphere, {8.5f, 8.5f, 8.5f}, 1.0f)), -7);
+    EXPECT_EQ(applyEdit(volume, sphereEdit(EditOp::CarveSphere, {8.5f, 8.5f, 8.5f}, 1.0f)), -7);
 }
 
 TEST(EditCommand, BoxesAreHalfOpen)
 {
     VoxelVolume volume({16, 16, 16});
-    EXPECT_EQ(applyEdit(volume, box(EditOp::FillBox, {2, 3, 4}, {5, 6, 7}, 2)), 27);
+    EXPECT_EQ(applyEdit(volume, boxEdit(EditOp::FillBox, {2, 3, 4}, {5, 6, 7}, 2)), 27);
     EXPECT_EQ(volume.at({2, 3, 4}), 2);
     EXPECT_EQ(volume.at({4, 5, 6}), 2);
     EXPECT_EQ(volume.at({5, 5, 6}), 0);
     EXPECT_EQ(volume.at({4, 6, 6}), 0);
     EXPECT_EQ(volume.at({4, 5, 7}), 0);
-    EXPECT_EQ(applyEdit(volume, box(EditOp::FillBox, {3, 3, 3}, {3, 9, 9}, 2)), 0); // empty box
+    EXPECT_EQ(applyEdit(volume, boxEdit(EditOp::FillBox, {3, 3, 3}, {3, 9, 9}, 2)), 0); // empty box
     // Refilling with another material changes voxels but not the count.
-    EXPECT_EQ(applyEdit(volume, box(EditOp::FillBox, {2, 3, 4}, {5, 6, 7}, 9)), 0);
+    EXPECT_EQ(applyEdit(volume, boxEdit(EditOp::FillBox, {2, 3, 4}, {5, 6, 7}, 9)), 0);
     EXPECT_EQ(volume.at({3, 4, 5}), 9);
-    EXPECT_EQ(applyEdit(volume, box(EditOp::CarveBox, {0, 0, 0}, {3, 16, 16})), -9);
+    EXPECT_EQ(applyEdit(volume, boxEdit(EditOp::CarveBox, {0, 0, 0}, {3, 16, 16})), -9);
 }
 
 TEST(EditCommand, EditsClipAtTheVolumeEdge)
 {
     VoxelVolume volume({8, 8, 8});
-    EXPECT_EQ(applyEdit(volume, box(EditOp::FillBox, {-5, -5, -5}, {2, 3, 4}, 1)), 2 * 3 * 4);
-    EXPECT_EQ(applyEdit(volume, box(EditOp::FillBox, {6, 6, 6}, {100, 100, 100}, 1)), 8);
-    EXPECT_EQ(applyEdit(volume, box(EditOp::FillBox, {-100, 0, 0}, {-1, 8, 8}, 1)), 0);
-    EXPECT_EQ(applyEdit(volume, box(EditOp::FillBox, {std::numeric_limits<int>::min(), 0, 0},
+    EXPECT_EQ(applyEdit(volume, boxEdit(EditOp::FillBox, {-5, -5, -5}, {2, 3, 4}, 1)), 2 * 3 * 4);
+    EXPECT_EQ(applyEdit(volume, boxEdit(EditOp::FillBox, {6, 6, 6}, {100, 100, 100}, 1)), 8);
+    EXPECT_EQ(applyEdit(volume, boxEdit(EditOp::FillBox, {-100, 0, 0}, {-1, 8, 8}, 1)), 0);
+    EXPECT_EQ(applyEdit(volume, boxEdit(EditOp::FillBox, {std::numeric_limits<int>::min(), 0, 0},
                                     {std::numeric_limits<int>::max(), 1, 1}, 1)), 8 - 2);
-    EXPECT_TRUE(editBounds(box(EditOp::FillBox, {9, 0, 0}, {12, 8, 8}), volume.size()).empty());
+    EXPECT_TRUE(editBounds(boxEdit(EditOp::FillBox, {9, 0, 0}, {12, 8, 8}), volume.size()).empty());
 
     VoxelVolume full({8, 8, 8}, 1);
     // Centred on the volume corner: voxel (0,0,0) and its three face neighbours inside the volume.
-    EXPECT_EQ(applyEdit(full, sphere(EditOp::CarveSphere, {0, 0, 0}, 2.0f)), -4);
+    EXPECT_EQ(applyEdit(full, sphereEdit(EditOp::CarveSphere, {0, 0, 0}, 2.0f)), -4);
     // Spheres far outside or huge do not misbehave.
-    EXPECT_EQ(applyEdit(full, sphere(EditOp::CarveSphere, {-1e30f, 0, 0}, 5.0f)), 0);
-    EXPECT_EQ(applyEdit(full, sphere(EditOp::FillSphere, {4, 4, 4}, 1e30f, 1)), 4);
+    EXPECT_EQ(applyEdit(full, sphereEdit(EditOp::CarveSphere, {-1e30f, 0, 0}, 5.0f)), 0);
+    EXPECT_EQ(applyEdit(full, sphereEdit(EditOp::FillSphere, {4, 4, 4}, 1e30f, 1)), 4);
     EXPECT_EQ(full.solidCount(), 512u);
-    EXPECT_EQ(applyEdit(full, sphere(EditOp::CarveSphere, {4, 4, 4}, std::numeric_limits<float>::infinity())), 0);
-    EXPECT_EQ(applyEdit(full, sphere(EditOp::CarveSphere, {4, 4, 4}, std::nanf(""))), 0);
-    EXPECT_EQ(applyEdit(full, sphere(EditOp::CarveSphere, {4, 4, 4}, -3.0f)), 0);
+    EXPECT_EQ(applyEdit(full, sphereEdit(EditOp::CarveSphere, {4, 4, 4}, std::numeric_limits<float>::infinity())), 0);
+    EXPECT_EQ(applyEdit(full, sphereEdit(EditOp::CarveSphere, {4, 4, 4}, std::nanf(""))), 0);
+    EXPECT_EQ(applyEdit(full, sphereEdit(EditOp::CarveSphere, {4, 4, 4}, -3.0f)), 0);
 
     EditCommand set;
     set.op = EditOp::SetVoxel;
@@ -227,15 +196,15 @@ TEST(EditCommand, EditsClipAtTheVolumeEdge)
     set.at = {7, 7, 7};
     EXPECT_EQ(applyEdit(full, set), -1);
     EXPECT_EQ(applyEdit(full, set), 0);
-    checkAgainstBruteForce(capsule(EditOp::CarveCapsule, {-10, 4, 4}, {30, 4, 4}, 2.0f), {8, 8, 8});
+    checkAgainstBruteForce(capsuleEdit(EditOp::CarveCapsule, {-10, 4, 4}, {30, 4, 4}, 2.0f), {8, 8, 8});
 }
 
 TEST(EditCommand, PaintChangesOnlySolidVoxels)
 {
     VoxelVolume volume({16, 16, 16});
-    applyEdit(volume, box(EditOp::FillBox, {0, 0, 0}, {16, 8, 16}, 1));
+    applyEdit(volume, boxEdit(EditOp::FillBox, {0, 0, 0}, {16, 8, 16}, 1));
     const uint64_t solid = volume.solidCount();
-    EXPECT_EQ(applyEdit(volume, sphere(EditOp::Paint, {8, 8, 8}, 4.0f, 5)), 0);
+    EXPECT_EQ(applyEdit(volume, sphereEdit(EditOp::Paint, {8, 8, 8}, 4.0f, 5)), 0);
     EXPECT_EQ(volume.solidCount(), solid);
     EXPECT_EQ(volume.at({8, 7, 8}), 5);
     EXPECT_EQ(volume.at({8, 8, 8}), 0);
@@ -247,16 +216,16 @@ TEST(EditCommand, CapsuleIsSphereSweptAlongSegment)
     // A degenerate capsule is a sphere.
     for (float r : {0.0f, 1.0f, 2.3f, 4.0f}) {
         VoxelVolume a({12, 12, 12}), b({12, 12, 12});
-        applyEdit(a, capsule(EditOp::FillCapsule, {6.5f, 6.5f, 6.5f}, {6.5f, 6.5f, 6.5f}, r, 1));
-        applyEdit(b, sphere(EditOp::FillSphere, {6.5f, 6.5f, 6.5f}, r, 1));
+        applyEdit(a, capsuleEdit(EditOp::FillCapsule, {6.5f, 6.5f, 6.5f}, {6.5f, 6.5f, 6.5f}, r, 1));
+        applyEdit(b, sphereEdit(EditOp::FillSphere, {6.5f, 6.5f, 6.5f}, r, 1));
         EXPECT_EQ(a.data(), b.data()) << r;
     }
     // An axis-aligned capsule through voxel centres: a thin one is a line of voxels, end caps exact.
     VoxelVolume line({12, 12, 12});
-    EXPECT_EQ(applyEdit(line, capsule(EditOp::FillCapsule, {2.5f, 5.5f, 5.5f}, {9.5f, 5.5f, 5.5f}, 0.01f, 1)), 8);
+    EXPECT_EQ(applyEdit(line, capsuleEdit(EditOp::FillCapsule, {2.5f, 5.5f, 5.5f}, {9.5f, 5.5f, 5.5f}, 0.01f, 1)), 8);
     VoxelVolume rod({12, 12, 12});
     // Radius 1: a cross-section of 5 voxels for x in 2..9, plus the 2 cap tips.
-    EXPECT_EQ(applyEdit(rod, capsule(EditOp::FillCapsule, {2.5f, 5.5f, 5.5f}, {9.5f, 5.5f, 5.5f}, 1.0f, 1)), 8 * 5 + 2);
+    EXPECT_EQ(applyEdit(rod, capsuleEdit(EditOp::FillCapsule, {2.5f, 5.5f, 5.5f}, {9.5f, 5.5f, 5.5f}, 1.0f, 1)), 8 * 5 + 2);
 }
 
 TEST(EditCommand, OpNames)

@@ -207,32 +207,16 @@ TEST_F(GpuTest, EditsOutsideTheVolumeAreClipped)
     world.upload(reference);
     GpuEditor editor(context(), world);
     std::vector<EditCommand> edits;
-    auto box = [](EditOp op, glm::ivec3 lo, glm::ivec3 hi, MaterialId m) {
-        EditCommand e;
-        e.op = op;
-        e.min = lo;
-        e.max = hi;
-        e.material = m;
-        return e;
-    };
-    auto sphere = [](EditOp op, glm::vec3 c, float r, MaterialId m) {
-        EditCommand e;
-        e.op = op;
-        e.center = c;
-        e.radius = r;
-        e.material = m;
-        return e;
-    };
-    edits.push_back(box(EditOp::CarveBox, {-100, -100, -100}, {5, 200, 7}, 0));
-    edits.push_back(box(EditOp::FillBox, {20, 10, 15}, {1000, 1000, 1000}, 3));
-    edits.push_back(box(EditOp::FillBox, {30, 0, 0}, {40, 16, 20}, 4)); // entirely outside
-    edits.push_back(box(EditOp::FillBox, {-2147483647, -2147483647, -2147483647}, {2147483647, 2, 2147483647}, 6));
-    edits.push_back(sphere(EditOp::CarveSphere, {-3.0f, 8.0f, 10.0f}, 7.5f, 0));
-    edits.push_back(sphere(EditOp::CarveSphere, {100.0f, 8.0f, 10.0f}, 7.5f, 0)); // outside
-    edits.push_back(sphere(EditOp::Paint, {12.0f, 8.0f, 10.0f}, 1e30f, 7));       // covers everything
-    edits.push_back(sphere(EditOp::CarveSphere, {12.0f, 8.0f, 10.0f}, std::nanf(""), 0));
-    edits.push_back(sphere(EditOp::CarveSphere, {12.0f, 8.0f, 10.0f}, -4.0f, 0));
-    edits.push_back(sphere(EditOp::FillSphere, {std::numeric_limits<float>::infinity(), 8.0f, 10.0f}, 4.0f, 2));
+    edits.push_back(boxEdit(EditOp::CarveBox, {-100, -100, -100}, {5, 200, 7}, 0));
+    edits.push_back(boxEdit(EditOp::FillBox, {20, 10, 15}, {1000, 1000, 1000}, 3));
+    edits.push_back(boxEdit(EditOp::FillBox, {30, 0, 0}, {40, 16, 20}, 4)); // entirely outside
+    edits.push_back(boxEdit(EditOp::FillBox, {-2147483647, -2147483647, -2147483647}, {2147483647, 2, 2147483647}, 6));
+    edits.push_back(sphereEdit(EditOp::CarveSphere, {-3.0f, 8.0f, 10.0f}, 7.5f, 0));
+    edits.push_back(sphereEdit(EditOp::CarveSphere, {100.0f, 8.0f, 10.0f}, 7.5f, 0)); // outside
+    edits.push_back(sphereEdit(EditOp::Paint, {12.0f, 8.0f, 10.0f}, 1e30f, 7));       // covers everything
+    edits.push_back(sphereEdit(EditOp::CarveSphere, {12.0f, 8.0f, 10.0f}, std::nanf(""), 0));
+    edits.push_back(sphereEdit(EditOp::CarveSphere, {12.0f, 8.0f, 10.0f}, -4.0f, 0));
+    edits.push_back(sphereEdit(EditOp::FillSphere, {std::numeric_limits<float>::infinity(), 8.0f, 10.0f}, 4.0f, 2));
     EditCommand capsule;
     capsule.op = EditOp::CarveCapsule;
     capsule.from = {-50.0f, 4.0f, 4.0f};

@@ -42,16 +42,6 @@ Timed timedApply(gpu::Context& context, GpuEditor& editor, gpu::TimestampQueries
     return {queries.elapsedMs(0, 1), editor.lastStats()};
 }
 
-EditCommand sphereEdit(EditOp op, glm::vec3 centre, float radius, MaterialId material)
-{
-    EditCommand e;
-    e.op = op;
-    e.center = centre;
-    e.radius = radius;
-    e.material = material;
-    return e;
-}
-
 // A point inside the thesis scene's hills, deep enough for a sphere of `radius` to be mostly solid.
 glm::vec3 solidSpot(const VoxelVolume& world, float radius)
 {

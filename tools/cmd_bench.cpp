@@ -53,22 +53,30 @@ Camera thesisCamera(int worldSize)
     return c;
 }
 
-void benchRender(gpu::Context& context, const BenchOptions& options, int frames, std::vector<BenchRow>& rows)
+// The bench world: the thesis scene at n^3 on the GPU (leaf 8), grey with mirror material 3.
+std::unique_ptr<GpuWorld> thesisWorld(gpu::Context& context, int n)
 {
-    int n = options.worldSize;
     VoxelVolume world({n, n, n});
     generateThesisScene(world);
     Palette palette;
     for (auto& m : palette.materials) m.color = glm::vec3(0.7f);
     palette.materials[3].reflect = 0.8f;
-    GpuWorld gpuWorld(context, {world.size(), 8, false});
-    gpuWorld.upload(world);
-    gpuWorld.uploadPalette(palette);
+    auto gpuWorld = std::make_unique<GpuWorld>(context, GpuWorldDesc{world.size(), 8, false});
+    gpuWorld->upload(world);
+    gpuWorld->uploadPalette(palette);
+    return gpuWorld;
+}
 
-    size_t volumeBytes = world.voxelCount();
+void benchRender(gpu::Context& context, const BenchOptions& options, int frames, std::vector<BenchRow>& rows)
+{
+    int n = options.worldSize;
+    std::unique_ptr<GpuWorld> world = thesisWorld(context, n);
+    GpuWorld& gpuWorld = *world;
+
+    size_t volumeBytes = size_t(n) * size_t(n) * size_t(n);
     rows.push_back({"memory", "octree overhead", 100.0 * double(gpuWorld.octreeCounts().size()) / double(volumeBytes), "%",
                     concat(n, "^3 world, leaf 8, ", gpuWorld.octreeCounts().size(), " bytes of counts")});
-    GpuWorld doubled(context, {world.size(), 8, true});
+    GpuWorld doubled(context, {glm::ivec3(n), 8, true});
     rows.push_back({"memory", "device bytes per voxel (old+new+octree)", double(doubled.deviceBytes()) / double(volumeBytes), "B/voxel",
                     concat(n, "^3 world")});
 
@@ -108,14 +116,8 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
 void benchEntities(gpu::Context& context, const BenchOptions& options, int frames, std::vector<BenchRow>& rows)
 {
     int n = options.worldSize;
-    VoxelVolume world({n, n, n});
-    generateThesisScene(world);
-    Palette palette;
-    for (auto& m : palette.materials) m.color = glm::vec3(0.7f);
-    palette.materials[3].reflect = 0.8f;
-    GpuWorld gpuWorld(context, {world.size(), 8, false});
-    gpuWorld.upload(world);
-    gpuWorld.uploadPalette(palette);
+    std::unique_ptr<GpuWorld> world = thesisWorld(context, n);
+    GpuWorld& gpuWorld = *world;
     Camera camera = thesisCamera(n);
     std::vector<glm::ivec2> sizes = {{1920, 1080}, {3840, 2160}};
     std::vector<int> counts = {10, 100, 1000, 10000};

@@ -209,4 +209,35 @@ const char* editOpName(EditOp op)
     return "?";
 }
 
+EditCommand boxEdit(EditOp op, glm::ivec3 min, glm::ivec3 max, MaterialId material)
+{
+    EditCommand edit;
+    edit.op = op;
+    edit.min = min;
+    edit.max = max;
+    edit.material = material;
+    return edit;
+}
+
+EditCommand sphereEdit(EditOp op, glm::vec3 center, float radius, MaterialId material)
+{
+    EditCommand edit;
+    edit.op = op;
+    edit.center = center;
+    edit.radius = radius;
+    edit.material = material;
+    return edit;
+}
+
+EditCommand capsuleEdit(EditOp op, glm::vec3 from, glm::vec3 to, float radius, MaterialId material)
+{
+    EditCommand edit;
+    edit.op = op;
+    edit.from = from;
+    edit.to = to;
+    edit.radius = radius;
+    edit.material = material;
+    return edit;
+}
+
 } // namespace voxel

@@ -39,4 +39,9 @@ int64_t applyEdit(VoxelVolume& volume, const EditCommand& edit);
 
 const char* editOpName(EditOp op);
 
+// Commands of one shape, for code that builds edits (tools, tests, generators).
+EditCommand boxEdit(EditOp op, glm::ivec3 min, glm::ivec3 max, MaterialId material = 0);
+EditCommand sphereEdit(EditOp op, glm::vec3 center, float radius, MaterialId material = 0);
+EditCommand capsuleEdit(EditOp op, glm::vec3 from, glm::vec3 to, float radius, MaterialId material = 0);
+
 } // namespace voxel

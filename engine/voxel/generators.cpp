@@ -128,16 +128,6 @@ std::vector<int> heightsFromField(const std::vector<double>& field, int sizeY, d
     return heights;
 }
 
-EditCommand boxEdit(EditOp op, glm::ivec3 min, glm::ivec3 max, MaterialId material)
-{
-    EditCommand edit;
-    edit.op = op;
-    edit.min = min;
-    edit.max = max;
-    edit.material = material;
-    return edit;
-}
-
 } // namespace
 
 void generateTerrain(VoxelVolume& volume, uint32_t seed, MaterialId ground)
