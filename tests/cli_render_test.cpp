@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "depth_compare.h"
 #include "io/image_io.h"
 #include "io/scene.h"
 #include "io/scene_world.h"
@@ -79,13 +80,9 @@ TEST_F(CliRender, WritesImageDepthAndHeatmapMatchingTheCpuReference)
     std::vector<double> reference = referenceDepth(world, sceneCamera(scene), 96, 64);
     FloatImage depth = readPfm(dir / "depth.pfm");
     ASSERT_EQ(depth.values.size(), reference.size());
-    size_t bad = 0, hits = 0;
-    for (size_t i = 0; i < reference.size(); ++i) {
-        bool a = std::isinf(depth.values[i]), b = std::isinf(reference[i]);
-        hits += b ? 0 : 1;
-        if (a != b || (!a && std::abs(depth.values[i] - reference[i]) > 1e-3 + 1e-4 * reference[i])) ++bad;
-    }
-    EXPECT_LE(bad, 3u);
+    size_t hits = 0;
+    for (double t : reference) hits += std::isinf(t) ? 0 : 1;
+    EXPECT_LE(test::depthMismatches(depth.values, reference), 3u);
     EXPECT_GT(hits, reference.size() / 4);
 }
 
@@ -116,11 +113,9 @@ TEST_F(CliRender, EntitiesAndEntityEditsMatchTheCpuReference)
                                        {&ball, glm::dvec3(40, 28, 36), glm::dquat(1, 0, 0, 0)}};
     std::vector<double> reference = referenceDepth(world, entities, sceneCamera(scene), 80, 60);
     FloatImage depth = readPfm(dir / "depth.pfm");
-    size_t bad = 0, onEntity = 0;
+    size_t bad = test::depthMismatches(depth.values, reference, 2e-3, 2e-4), onEntity = 0;
     CameraBasis basis = cameraBasis(sceneCamera(scene));
     for (size_t i = 0; i < reference.size(); ++i) {
-        bool a = std::isinf(depth.values[i]), b = std::isinf(reference[i]);
-        if (a != b || (!a && std::abs(depth.values[i] - reference[i]) > 2e-3 + 2e-4 * reference[i])) ++bad;
         int hit = -1;
         traceSceneCpu(world, entities, glm::dvec3(scene.camera.position), pixelRay(basis, int(i % 80), int(i / 80), 80, 60), &hit);
         onEntity += hit >= 0;

@@ -7,6 +7,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <gtest/gtest.h>
 
+#include "depth_compare.h"
 #include "gpu_test_support.h"
 #include "render/cpu_raycaster.h"
 #include "render/gpu_entities.h"
@@ -18,16 +19,6 @@ namespace voxel {
 namespace {
 
 using test::GpuTest;
-
-size_t mismatches(const std::vector<float>& gpu, const std::vector<double>& reference)
-{
-    size_t bad = 0;
-    for (size_t i = 0; i < gpu.size(); ++i) {
-        bool a = std::isinf(gpu[i]), b = std::isinf(reference[i]);
-        if (a != b || (!a && std::abs(gpu[i] - reference[i]) > 2e-3 + 2e-4 * reference[i])) ++bad;
-    }
-    return bad;
-}
 
 glm::dquat randomRotation(std::mt19937& rng)
 {
@@ -102,7 +93,7 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
         renderer.render(gpuWorld, &pool, camera, s);
         std::vector<float> depth = renderer.readDepth();
         std::vector<double> reference = referenceDepth(world, cpu, camera, w, h);
-        size_t b = mismatches(depth, reference);
+        size_t b = test::depthMismatches(depth, reference, 2e-3, 2e-4);
         EXPECT_LE(b, 8u) << "trial " << trial;
         bad += b;
         total += depth.size();

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "depth_compare.h"
 #include "gpu_test_support.h"
 #include "render/cpu_raycaster.h"
 #include "render/gpu_world.h"
@@ -14,24 +15,8 @@
 namespace voxel {
 namespace {
 
+using test::depthMismatches;
 using test::GpuTest;
-
-// Counts pixels whose GPU depth disagrees with the reference (hit vs miss, or distance off by more
-// than a relative 1e-4 plus 1e-3 voxels).
-size_t depthMismatches(const std::vector<float>& gpu, const std::vector<double>& reference)
-{
-    size_t bad = 0;
-    for (size_t i = 0; i < gpu.size(); ++i) {
-        double g = gpu[i], r = reference[i];
-        bool gMiss = std::isinf(g), rMiss = std::isinf(r);
-        if (gMiss != rMiss) {
-            ++bad;
-            continue;
-        }
-        if (!gMiss && std::abs(g - r) > 1e-3 + 1e-4 * r) ++bad;
-    }
-    return bad;
-}
 
 VoxelVolume randomScene(std::mt19937& rng, glm::ivec3 size)
 {

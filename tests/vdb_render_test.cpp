@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "depth_compare.h"
 #include "gpu_test_support.h"
 #include "io/vdb_import.h"
 #include "render/cpu_raycaster.h"
@@ -74,12 +75,7 @@ TEST_F(GpuTest, ImportedLevelSetSphereRendersAsTheAnalyticSphere)
     EXPECT_GE(iou, 0.98) << "silhouette IoU " << iou;
 
     std::vector<double> reference = referenceDepth(world, camera, w, h);
-    size_t bad = 0;
-    for (size_t i = 0; i < reference.size(); ++i) {
-        bool a = std::isinf(depth[i]), r = std::isinf(reference[i]);
-        if (a != r || (!a && std::abs(depth[i] - reference[i]) > 1e-3 + 1e-4 * reference[i])) ++bad;
-    }
-    EXPECT_LE(bad, size_t(w * h) / 2000);
+    EXPECT_LE(test::depthMismatches(depth, reference), size_t(w * h) / 2000);
 }
 
 } // namespace

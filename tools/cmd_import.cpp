@@ -30,28 +30,16 @@ const char* kImportUsage =
 
 MaterialId parseMaterial(const std::string& text, const std::string& flag)
 {
-    size_t used = 0;
-    int value = -1;
-    try {
-        value = std::stoi(text, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    require(used == text.size() && value >= 1 && value <= 255, concat(flag, ": expected a material 1..255, got '", text, "'"));
-    return MaterialId(value);
+    std::optional<long> value = parseInteger(text);
+    require(value && *value >= 1 && *value <= 255, concat(flag, ": expected a material 1..255, got '", text, "'"));
+    return MaterialId(*value);
 }
 
 float parseFloat(const std::string& text, const std::string& flag)
 {
-    size_t used = 0;
-    float value = 0.0f;
-    try {
-        value = std::stof(text, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    require(used == text.size() && std::isfinite(value), concat(flag, ": expected a number, got '", text, "'"));
-    return value;
+    std::optional<double> value = parseNumber(text);
+    require(value && std::isfinite(float(*value)), concat(flag, ": expected a number, got '", text, "'"));
+    return float(*value);
 }
 
 std::vector<std::pair<float, MaterialId>> parseRanges(const std::string& text)

@@ -33,15 +33,9 @@ glm::dvec3 parseVector(const Args& args, const std::string& flag)
     int n = 0;
     while (std::getline(in, part, ',')) {
         require(n < 3, concat(flag, ": expected three comma-separated numbers, got '", text, "'"));
-        size_t used = 0;
-        double value = 0.0;
-        try {
-            value = std::stod(part, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
-        require(used == part.size() && used > 0 && std::isfinite(value), concat(flag, ": expected three comma-separated numbers, got '", text, "'"));
-        v[n++] = value;
+        std::optional<double> value = parseNumber(part);
+        require(value && std::isfinite(*value), concat(flag, ": expected three comma-separated numbers, got '", text, "'"));
+        v[n++] = *value;
     }
     require(n == 3, concat(flag, ": expected three comma-separated numbers, got '", text, "'"));
     return v;

@@ -1,6 +1,7 @@
 // The `voxel` command line: each subcommand is a function taking its own arguments (argv[0] is the
 // subcommand name). They throw voxel::Error for bad input; main() prints it and exits 1.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,10 @@ int runPick(const Args& args);
 int runImport(const Args& args);
 int runInfo(const Args& args);
 int runBench(const Args& args);
+
+// Whole-string numbers (std::stol / std::stod that must consume every character); nullopt otherwise.
+std::optional<long> parseInteger(const std::string& text);
+std::optional<double> parseNumber(const std::string& text);
 
 // Small shared argument helpers: "--flag value" parsing with errors that name the flag.
 bool hasFlag(const Args& args, const std::string& flag);

@@ -31,34 +31,44 @@ std::string flagValue(const Args& args, const std::string& flag, const std::stri
     return fallback;
 }
 
+std::optional<long> parseInteger(const std::string& text)
+{
+    try {
+        size_t used = 0;
+        long value = std::stol(text, &used);
+        if (used == text.size()) return value;
+    } catch (const std::exception&) {
+    }
+    return std::nullopt;
+}
+
+std::optional<double> parseNumber(const std::string& text)
+{
+    try {
+        size_t used = 0;
+        double value = std::stod(text, &used);
+        if (used == text.size()) return value;
+    } catch (const std::exception&) {
+    }
+    return std::nullopt;
+}
+
 int flagInt(const Args& args, const std::string& flag, int fallback)
 {
     std::string v = flagValue(args, flag);
     if (v.empty()) return fallback;
-    size_t used = 0;
-    long value = 0;
-    try {
-        value = std::stol(v, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    require(used == v.size() && value >= -2147483647L && value <= 2147483647L, concat(flag, ": expected an integer, got '", v, "'"));
-    return int(value);
+    std::optional<long> value = parseInteger(v);
+    require(value && *value >= -2147483647L && *value <= 2147483647L, concat(flag, ": expected an integer, got '", v, "'"));
+    return int(*value);
 }
 
 double flagDouble(const Args& args, const std::string& flag, double fallback)
 {
     std::string v = flagValue(args, flag);
     if (v.empty()) return fallback;
-    size_t used = 0;
-    double value = 0;
-    try {
-        value = std::stod(v, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    require(used == v.size(), concat(flag, ": expected a number, got '", v, "'"));
-    return value;
+    std::optional<double> value = parseNumber(v);
+    require(value.has_value(), concat(flag, ": expected a number, got '", v, "'"));
+    return *value;
 }
 
 std::vector<std::string> checkArgs(const Args& args, const std::vector<std::string>& known, const std::vector<std::string>& withValue)
