@@ -1,37 +1,39 @@
 // Entity volumes in the shared pools, the BVH over them, and traceScene: the closest (or any) hit
 // among the world and all entities. Expects traversal.glsl and the bindings `entities`
-// (EntityRecord[]), `bvhNodes` (BvhNode[]), `bvhEntities` (int[]), `entityVoxels` (uint[]) and
-// `entityCounts` (uint[]), and the entity/node counts as ENTITY_COUNT and BVH_NODE_COUNT.
+// (EntityRecord[]), `bvhNodes` (BvhNode[]), `bvhEntities` (int[]), `entityVoxels` (uint[]),
+// `entityCounts` (uint[]) and `tileEntities` (int[]), and the entity/node counts as ENTITY_COUNT and
+// BVH_NODE_COUNT.
 //
 // Each ray enters an entity in that entity's local space (rotation is orthonormal, so distances
 // along the ray are the same in both spaces) and runs the exact DDA there: rotated entities are as
 // exact as the axis-aligned world.
 
-uint entityCount(int entity, int level, ivec3 voxel)
+// The DDA's view of one entity comes in as parameters, loaded from its record once per entity:
+// reading the record from the storage buffer on every iteration would repeat those loads in the
+// innermost loop. levelBase0/levelBase1 hold the entityCounts index of levels 0-3 and 4-7.
+uint entityCount(ivec3 size, int leafShift, int levelBase, int level, ivec3 voxel)
 {
-    EntityRecord e = entities[entity];
-    int shift = e.data.z + level;
-    ivec3 dims = (e.size.xyz + ((1 << shift) - 1)) >> shift;
+    int shift = leafShift + level;
+    ivec3 dims = (size + ((1 << shift) - 1)) >> shift;
     ivec3 c = voxel >> shift;
-    int offset = e.levelOffsets[level >> 2][level & 3];
-    return entityCounts[e.data.y + offset + c.x + dims.x * (c.y + dims.y * c.z)];
+    return entityCounts[levelBase + c.x + dims.x * (c.y + dims.y * c.z)];
 }
 
-uint entityVoxel(int entity, ivec3 voxel)
+uint entityVoxel(ivec3 size, int firstByte, ivec3 voxel)
 {
-    EntityRecord e = entities[entity];
-    int index = e.data.x + voxel.x + e.size.x * (voxel.y + e.size.y * voxel.z);
+    int index = firstByte + voxel.x + size.x * (voxel.y + size.y * voxel.z);
     return (entityVoxels[index >> 2] >> ((index & 3) * 8)) & 0xffu;
 }
 
 #define TRACE_FUNCTION traceEntity
-#define TRACE_EXTRA_PARAMS , int entity
-#define TRACE_SIZE entities[entity].size.xyz
-#define TRACE_LEVELS entities[entity].size.w
-#define TRACE_LEAF_SHIFT entities[entity].data.z
+#define TRACE_EXTRA_PARAMS , ivec4 entitySize, ivec4 entityData, ivec4 levelBase0, ivec4 levelBase1
+#define TRACE_SIZE entitySize.xyz
+#define TRACE_LEVELS entitySize.w
+#define TRACE_LEAF_SHIFT entityData.z
 #define TRACE_START_LEVEL 99
-#define TRACE_COUNT(level, voxel) entityCount(entity, level, voxel)
-#define TRACE_VOXEL(voxel) entityVoxel(entity, voxel)
+#define TRACE_COUNT(level, voxel) \
+    entityCount(entitySize.xyz, entityData.z, (level) < 4 ? levelBase0[(level) & 3] : levelBase1[(level) & 3], level, voxel)
+#define TRACE_VOXEL(voxel) entityVoxel(entitySize.xyz, entityData.x, voxel)
 #include "traversal_body.glsl"
 
 struct SceneHit {
@@ -41,79 +43,134 @@ struct SceneHit {
     uint steps;          // all traversal iterations, world and entities
 };
 
-vec3 entityToLocalPoint(int entity, vec3 p)
-{
-    EntityRecord e = entities[entity];
-    return vec3(dot(e.worldToLocal[0].xyz, p), dot(e.worldToLocal[1].xyz, p), dot(e.worldToLocal[2].xyz, p)) +
-           vec3(e.worldToLocal[0].w, e.worldToLocal[1].w, e.worldToLocal[2].w);
-}
-
-vec3 entityToLocalDirection(int entity, vec3 d)
-{
-    EntityRecord e = entities[entity];
-    return vec3(dot(e.worldToLocal[0].xyz, d), dot(e.worldToLocal[1].xyz, d), dot(e.worldToLocal[2].xyz, d));
-}
-
 vec3 entityToWorldDirection(int entity, vec3 d)
 {
-    EntityRecord e = entities[entity];
-    return vec3(dot(e.localToWorld[0].xyz, d), dot(e.localToWorld[1].xyz, d), dot(e.localToWorld[2].xyz, d));
+    return vec3(dot(entities[entity].localToWorld[0].xyz, d), dot(entities[entity].localToWorld[1].xyz, d),
+                dot(entities[entity].localToWorld[2].xyz, d));
 }
 
-bool hitsBox(vec3 o, vec3 invD, vec3 lo, vec3 hi, float tBest)
+// Distance at which the ray enters the box (0 from inside it), kHuge when it misses.
+float boxEntry(vec3 o, vec3 invD, vec3 lo, vec3 hi)
 {
     vec3 t0 = (lo - o) * invD, t1 = (hi - o) * invD;
     vec3 tn = min(t0, t1), tf = max(t0, t1);
     float a = max(max(tn.x, tn.y), max(tn.z, 0.0));
     float b = min(min(tf.x, tf.y), tf.z);
-    return a <= b && a < tBest;
+    return a <= b ? a : kHuge;
+}
+
+// Whether the DDA can find a hit closer than tBest in the local box [0, size]. The same clip, in the
+// same float operations, as the DDA's own (traversal_body.glsl), so rejecting here changes no
+// result; it only saves fetching the rest of the record for rays that pass the world box but miss
+// the rotated one.
+bool entersEntity(vec3 o, vec3 d, vec3 size, float tBest)
+{
+    vec3 invD = safeInverse(d);
+    vec3 t0 = (vec3(0.0) - o) * invD;
+    vec3 t1 = (size - o) * invD;
+    vec3 tNear = min(t0, t1), tFar = max(t0, t1);
+    float tEnter = max(max(max(tNear.x, tNear.y), tNear.z), 0.0);
+    float tExit = min(min(tFar.x, tFar.y), tFar.z);
+    return tEnter <= tExit && tEnter < tBest;
+}
+
+// Traces one entity and keeps its hit in best when closer than tBest. Returns whether an any-hit ray
+// is done.
+bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity, ivec3 start, bool anyHit, inout SceneHit best,
+                    inout float tBest)
+{
+    // Rotation is orthonormal, so t along localD is t along d.
+    vec4 row0 = entities[entity].worldToLocal[0];
+    vec4 row1 = entities[entity].worldToLocal[1];
+    vec4 row2 = entities[entity].worldToLocal[2];
+    vec3 localO = vec3(dot(row0.xyz, o), dot(row1.xyz, o), dot(row2.xyz, o)) + vec3(row0.w, row1.w, row2.w);
+    vec3 localD = vec3(dot(row0.xyz, d), dot(row1.xyz, d), dot(row2.xyz, d));
+    bool fromHere = secondary && entity == startEntity;
+    ivec4 size = entities[entity].size;
+    if (!fromHere && !entersEntity(localO, localD, vec3(size.xyz), tBest)) return false;
+    ivec4 data = entities[entity].data;
+    ivec4 levelBase0 = entities[entity].levelOffsets[0] + data.y;
+    ivec4 levelBase1 = entities[entity].levelOffsets[1] + data.y;
+    TraceResult r = traceEntity(localO, localD, 0.0, tBest, fromHere, start, true, -1, size, data, levelBase0, levelBase1);
+    best.steps += r.steps;
+    if (r.hit && r.t < tBest) {
+        tBest = r.t;
+        best.r = r;
+        best.entity = entity;
+        best.normal = entityToWorldDirection(entity, faceNormal(r, localD));
+        return anyHit;
+    }
+    return false;
 }
 
 // Closest hit (or, with anyHit, the first found) from o along unit d. A secondary ray that leaves a
 // surface passes where it came from: startEntity (-1 world) and the empty cell `start` in that
-// volume's space, so it never re-hits its own voxel.
-SceneHit traceScene(vec3 o, vec3 d, bool secondary, int startEntity, ivec3 start, bool useOctree, bool anyHit)
+// volume's space, so it never re-hits its own voxel. The world is searched from worldStart on (the
+// beam pass proves it empty before), starting at octree level worldLevel (-1: the default);
+// entities from 0, from the tile's list of candidates when tileList >= 0 (TILE_ENTITY_SLOTS ints in
+// `tileEntities`: a count, -1 for too many, then the entities the tile's cone meets) and through
+// the BVH otherwise.
+SceneHit traceScene(vec3 o, vec3 d, float worldStart, int worldLevel, int tileList, bool secondary, int startEntity, ivec3 start, bool useOctree,
+                    bool anyHit)
 {
     SceneHit best;
-    best.r = traceVolume(o, d, 0.0, kHuge, secondary && startEntity < 0, start, useOctree);
+    best.r = traceVolume(o, d, worldStart, kHuge, secondary && startEntity < 0, start, useOctree, worldLevel);
     best.entity = -1;
     best.steps = best.r.steps;
     best.normal = best.r.hit ? faceNormal(best.r, d) : vec3(0.0);
     float tBest = best.r.hit ? best.r.t : kHuge;
     if ((anyHit && best.r.hit) || ENTITY_COUNT == 0) return best;
+    int listed = tileList >= 0 ? tileEntities[tileList] : -1;
+    if (listed >= 0) {
+        for (int i = 0; i < listed; ++i)
+            if (traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, anyHit, best, tBest)) return best;
+        return best;
+    }
 
+    // Ordered walk: of two hit children the nearer is entered now and the farther pushed with its
+    // entry distance, so subtrees behind the closest hit so far are skipped without a fetch.
     vec3 invD = safeInverse(d);
-    int stack[BVH_STACK_SIZE];
+    int stackLink[BVH_STACK_SIZE];
+    float stackEntry[BVH_STACK_SIZE];
     int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-        BvhNode node = bvhNodes[stack[--top]];
-        best.steps++;
-        if (!hitsBox(o, invD, node.boundsMin.xyz, node.boundsMax.xyz, tBest)) continue;
-        int first = floatBitsToInt(node.boundsMin.w);
-        int count = floatBitsToInt(node.boundsMax.w);
-        if (count == 0) {
-            if (top + 2 <= BVH_STACK_SIZE) {
-                stack[top++] = first + 1;
-                stack[top++] = first;
+    int link = 0; // the root
+    for (;;) {
+        if (link >= 0) {
+            BvhNode node = bvhNodes[link];
+            best.steps++;
+            float t0 = boxEntry(o, invD, node.min0.xyz, node.max0.xyz);
+            float t1 = boxEntry(o, invD, node.min1.xyz, node.max1.xyz);
+            int link0 = floatBitsToInt(node.min0.w), link1 = floatBitsToInt(node.min1.w);
+            bool hit0 = t0 < tBest, hit1 = t1 < tBest;
+            if (hit0 && hit1) {
+                bool swap = t1 < t0;
+                // The build bounds the depth by the stack size, so this guard never drops a child.
+                if (top < BVH_STACK_SIZE) {
+                    stackLink[top] = swap ? link0 : link1;
+                    stackEntry[top] = max(t0, t1);
+                    top++;
+                }
+                link = swap ? link1 : link0;
+                continue;
             }
-            continue;
-        }
-        for (int i = 0; i < count; ++i) {
-            int entity = bvhEntities[first + i];
-            vec3 localO = entityToLocalPoint(entity, o);
-            vec3 localD = entityToLocalDirection(entity, d);
-            bool fromHere = secondary && entity == startEntity;
-            TraceResult r = traceEntity(localO, localD, 0.0, tBest, fromHere, start, true, entity);
-            best.steps += r.steps;
-            if (r.hit && r.t < tBest) {
-                tBest = r.t;
-                best.r = r;
-                best.entity = entity;
-                best.normal = entityToWorldDirection(entity, faceNormal(r, localD));
-                if (anyHit) return best;
+            if (hit0 || hit1) {
+                link = hit0 ? link0 : link1;
+                continue;
             }
+        } else {
+            int packed = ~link;
+            int first = packed >> BVH_LEAF_COUNT_BITS;
+            int count = packed & ((1 << BVH_LEAF_COUNT_BITS) - 1);
+            for (int i = 0; i < count; ++i)
+                if (traceOneEntity(bvhEntities[first + i], o, d, secondary, startEntity, start, anyHit, best, tBest)) return best;
         }
+        // Next: the nearest pending subtree that may still hold a closer hit.
+        for (;;) {
+            if (top == 0) return best;
+            --top;
+            if (stackEntry[top] < tBest) break;
+        }
+        link = stackLink[top];
     }
     return best;
 }

@@ -1,5 +1,6 @@
-// Test-only: echoes every field of RenderParams as the shader sees it, so tests/gpu_layout_test.cpp
-// can prove the C++ and GLSL views of shaders/shared/voxel_types.h agree.
+// Test-only: echoes every field of RenderParams (a uniform block) and of two BvhNodes (a storage
+// buffer) as the shader sees them, so tests/gpu_layout_test.cpp can prove the C++ and GLSL views of
+// shaders/shared/voxel_types.h agree.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "voxel_types.h"
@@ -7,6 +8,8 @@
 layout(local_size_x = 1) in;
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
 layout(std430, set = 0, binding = 1) writeonly buffer Echo { vec4 floats[6]; ivec4 ints[4 + VOXEL_MAX_LEVELS]; };
+layout(std430, set = 0, binding = 2) readonly buffer Nodes { BvhNode nodes[2]; };
+layout(std430, set = 0, binding = 3) writeonly buffer NodeEcho { vec4 nodeFields[8]; };
 
 void main()
 {
@@ -21,4 +24,10 @@ void main()
     ints[2] = params.octree.volume;
     ints[3] = params.octree.leaf;
     for (int l = 0; l < VOXEL_MAX_LEVELS; ++l) ints[4 + l] = params.octree.levels[l];
+    for (int i = 0; i < 2; ++i) {
+        nodeFields[4 * i + 0] = nodes[i].min0;
+        nodeFields[4 * i + 1] = nodes[i].max0;
+        nodeFields[4 * i + 2] = nodes[i].min1;
+        nodeFields[4 * i + 3] = nodes[i].max1;
+    }
 }

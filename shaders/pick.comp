@@ -31,7 +31,7 @@ void main()
     PickRay ray = rays[i];
     vec3 d = normalize(ray.direction.xyz);
     float tMax = ray.direction.w > 0.0 ? ray.direction.w : kHuge;
-    TraceResult r = traceVolume(ray.origin.xyz, d, 0.0, tMax, false, ivec3(0), pc.useOctree != 0u);
+    TraceResult r = traceVolume(ray.origin.xyz, d, 0.0, tMax, false, ivec3(0), pc.useOctree != 0u, -1);
     PickHit hit;
     hit.voxel = ivec4(r.voxel, r.hit ? 1 : 0);
     hit.normal = ivec4(r.hit ? ivec3(faceNormal(r, d)) : ivec3(0), int(r.material));

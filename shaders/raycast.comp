@@ -14,8 +14,16 @@ layout(local_size_x = RAYCAST_GROUP_X, local_size_y = RAYCAST_GROUP_Y) in;
 layout(constant_id = 0) const int kFlags = RENDER_FLAG_OCTREE | RENDER_FLAG_SHADOWS;
 layout(constant_id = 1) const int kBounces = 1;
 layout(constant_id = 2) const int kHasEntities = 1;
+// Per-device choices (the renderer picks them by device type). GPUs: the level table in shared
+// memory and voxel reads through the texture path. lavapipe runs a workgroup barrier as a switch
+// between coroutines, which costs more than the divergent uniform reads it saves, and its storage-
+// image loads are cheaper than its texel fetches.
+layout(constant_id = 3) const int kSharedLevelTable = 1;
+layout(constant_id = 4) const int kStorageVoxelReads = 0;
 
 layout(set = 0, binding = 0) uniform utexture3D worldVolume;
+layout(set = 0, binding = 13, r8ui) uniform readonly uimage3D worldStorage; // the same image
+layout(std430, set = 0, binding = 14) readonly buffer TileEntities { int tileEntities[]; };
 layout(std430, set = 0, binding = 1) readonly buffer OctreeCounts { uint octreeCounts[]; };
 layout(std140, set = 0, binding = 2) uniform Params { RenderParams params; };
 layout(std430, set = 0, binding = 3) readonly buffer PaletteBuffer { vec4 palette[256]; }; // rgb, reflectivity
@@ -27,15 +35,17 @@ layout(std430, set = 0, binding = 8) readonly buffer BvhNodes { BvhNode bvhNodes
 layout(std430, set = 0, binding = 9) readonly buffer BvhEntities { int bvhEntities[]; };
 layout(std430, set = 0, binding = 10) readonly buffer EntityVoxels { uint entityVoxels[]; };
 layout(std430, set = 0, binding = 11) readonly buffer EntityCounts { uint entityCounts[]; };
+layout(std430, set = 0, binding = 12) readonly buffer Beams { BeamStart beams[]; };
 
 #define OCTREE params.octree
-#define WORLD_VOXEL(voxel) texelFetch(worldVolume, voxel, 0).r
+#define WORLD_VOXEL(voxel) (kStorageVoxelReads != 0 ? imageLoad(worldStorage, voxel).r : texelFetch(worldVolume, voxel, 0).r)
 shared ivec4 levelTable[VOXEL_MAX_LEVELS];
-#define OCTREE_LEVEL(level) levelTable[level]
+#define OCTREE_LEVEL(level) (kSharedLevelTable != 0 ? levelTable[level] : params.octree.levels[level])
 #define ENTITY_COUNT (kHasEntities != 0 ? params.entities.x : 0)
 #define BVH_NODE_COUNT params.entities.y
 
 #include "traversal.glsl"
+#include "camera_ray.glsl"
 #include "entity_traversal.glsl"
 
 vec3 skyColor(vec3 d)
@@ -46,8 +56,10 @@ vec3 skyColor(vec3 d)
 
 void main()
 {
-    if (gl_LocalInvocationIndex < VOXEL_MAX_LEVELS) levelTable[gl_LocalInvocationIndex] = params.octree.levels[gl_LocalInvocationIndex];
-    barrier();
+    if (kSharedLevelTable != 0) {
+        if (gl_LocalInvocationIndex < VOXEL_MAX_LEVELS) levelTable[gl_LocalInvocationIndex] = params.octree.levels[gl_LocalInvocationIndex];
+        barrier();
+    }
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     ivec2 imageSize = params.image.xy;
     if (pixel.x >= imageSize.x || pixel.y >= imageSize.y) return;
@@ -55,13 +67,11 @@ void main()
     int flags = kFlags;
     bool useOctree = (flags & RENDER_FLAG_OCTREE) != 0;
     bool shadows = (flags & RENDER_FLAG_SHADOWS) != 0;
+    bool beam = useOctree && (flags & RENDER_FLAG_BEAM) != 0;
     int bounces = kBounces;
 
-    // DESIGN.md camera convention: u, v through the pixel centre, y = 0 is the top row.
-    float u = (float(pixel.x) + 0.5) / float(imageSize.x) * 2.0 - 1.0;
-    float v = 1.0 - (float(pixel.y) + 0.5) / float(imageSize.y) * 2.0;
     vec3 o = params.cameraPosition.xyz;
-    vec3 d = normalize(params.cameraForward.xyz + u * params.cameraRight.xyz + v * params.cameraUp.xyz);
+    vec3 d = pixelDirection(pixel);
     vec3 sun = params.sunDirection.xyz;
     float ambient = params.skyColor.w;
 
@@ -72,9 +82,25 @@ void main()
     bool secondary = false;
     int fromEntity = -1;
     ivec3 start = ivec3(0);
+    // The tile is this workgroup. The small margin keeps the first voxel, found by rounding the start
+    // point, on the empty side.
+    float worldStart = 0.0;
+    int worldLevel = -1;
+    int tileList = -1;
+    if (beam) {
+        uint tile = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+        tileList = ENTITY_COUNT > 0 ? int(tile) * TILE_ENTITY_SLOTS : -1;
+        BeamStart b = beams[tile];
+        worldStart = max(0.0, b.t - 0.01 - 1e-5 * b.t);
+        worldLevel = b.level;
+        steps += (b.steps + uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y) - 1u) / uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y);
+    }
 
+    // Primary and mirror rays here, shadow rays inside. (One call site for all three kinds, so that
+    // lanes at different kinds traverse together, was measured: 64-72 registers instead of 40-64 and
+    // 10-15% slower on an H100.)
     for (int bounce = 0; bounce <= bounces; ++bounce) {
-        SceneHit hit = traceScene(o, d, secondary, fromEntity, start, useOctree, false);
+        SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, bounce == 0 ? worldLevel : -1, bounce == 0 ? tileList : -1, secondary, fromEntity, start, useOctree, false);
         steps += hit.steps;
         if (!hit.r.hit) {
             radiance += throughput * skyColor(d);
@@ -87,7 +113,7 @@ void main()
         float diffuse = max(dot(n, sun), 0.0);
         float lit = diffuse > 0.0 ? 1.0 : 0.0;
         if (shadows && diffuse > 0.0) {
-            SceneHit blocker = traceScene(p, sun, true, hit.entity, hit.r.previous, useOctree, true);
+            SceneHit blocker = traceScene(p, sun, 0.0, -1, -1, true, hit.entity, hit.r.previous, useOctree, true);
             steps += blocker.steps;
             if (blocker.r.hit) lit = 0.0;
         }

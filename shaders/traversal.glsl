@@ -30,6 +30,20 @@ vec3 safeInverse(vec3 d)
     return vec3(d.x != 0.0 ? 1.0 / d.x : kHuge, d.y != 0.0 ? 1.0 / d.y : kHuge, d.z != 0.0 ? 1.0 / d.z : kHuge);
 }
 
+// The hit on entering solid `voxel` across `axis` (-1: the ray started in it); `previous` is the
+// empty cell it came from.
+TraceResult solidHit(TraceResult r, float t, ivec3 voxel, int axis, ivec3 stepDir, uint material)
+{
+    r.hit = true;
+    r.t = t;
+    r.voxel = voxel;
+    r.previous = voxel;
+    if (axis >= 0) r.previous[axis] -= stepDir[axis];
+    r.axis = axis;
+    r.material = material;
+    return r;
+}
+
 // Where the level table is read from. Rays of one warp sit at different levels, and a divergent
 // index into a uniform block serialises on the constant cache; the raycaster copies the table into
 // shared memory and points OCTREE_LEVEL there.

@@ -6,15 +6,16 @@
 //   TRACE_SIZE                ivec3 volume size
 //   TRACE_LEVELS              count-octree level count
 //   TRACE_LEAF_SHIFT          log2 of the leaf edge
-//   TRACE_START_LEVEL         level rays start at
+//   TRACE_START_LEVEL         level rays start at unless the caller names one
 //   TRACE_COUNT(level, voxel) solid count of the level-`level` cell holding voxel
 //   TRACE_VOXEL(voxel)        material of a voxel
-// and gets TRACE_FUNCTION(o, d, tStart, tEnd, startInside, start, useOctree TRACE_EXTRA_PARAMS).
+// and gets TRACE_FUNCTION(o, d, tStart, tEnd, startInside, start, useOctree, startLevel TRACE_EXTRA_PARAMS).
 
 // Traces from origin o along unit direction d for t in [tStart, tEnd]. If startInside, `start` is the
 // cell the ray begins in (callers pass the empty neighbour of a hit face so secondary rays never
-// re-hit their own voxel); otherwise the ray is clipped against the volume.
-TraceResult TRACE_FUNCTION(vec3 o, vec3 d, float tStart, float tEnd, bool startInside, ivec3 start, bool useOctree TRACE_EXTRA_PARAMS)
+// re-hit their own voxel); otherwise the ray is clipped against the volume. startLevel < 0 starts at
+// TRACE_START_LEVEL; rays that begin next to surfaces (after the beam pass) do better lower.
+TraceResult TRACE_FUNCTION(vec3 o, vec3 d, float tStart, float tEnd, bool startInside, ivec3 start, bool useOctree, int startLevel TRACE_EXTRA_PARAMS)
 {
     ivec3 size = TRACE_SIZE;
     TraceResult r;
@@ -51,40 +52,25 @@ TraceResult TRACE_FUNCTION(vec3 o, vec3 d, float tStart, float tEnd, bool startI
         voxel = clamp(ivec3(floor(o + d * t)), ivec3(0), size - 1);
         if (axis >= 0) voxel[axis] = positive[axis] ? 0 : size[axis] - 1;
     }
-    ivec3 previous = voxel;
-    if (axis >= 0) previous[axis] -= stepDir[axis];
-
     int topLevel = TRACE_LEVELS - 1;
     // Rays start at a middle level (a setting): testing the few top cells, which hold nearly
     // everything, on every ray costs more than the climb rule spends regaining them in open space.
-    int level = useOctree ? min(topLevel, TRACE_START_LEVEL) : -1;
+    int level = useOctree ? min(topLevel, startLevel >= 0 ? startLevel : TRACE_START_LEVEL) : -1;
     int leafShift = TRACE_LEAF_SHIFT;
     uint maxSteps = uint(4 * (size.x + size.y + size.z) + 64);
 
     for (uint i = 0u; i < maxSteps; ++i) {
         r.steps++;
-        bool empty;
-        uint material = 0u;
         if (level >= 0) {
-            empty = TRACE_COUNT(level, voxel) == 0u;
-        } else {
-            material = TRACE_VOXEL(voxel);
-            empty = material == 0u;
-        }
-        if (!empty) {
-            if (level >= 0) {
+            if (TRACE_COUNT(level, voxel) != 0u) {
                 // Descend one level without moving along the ray. (Jumping straight to the leaf was
                 // measured: more iterations, since the climb rule then re-tests the levels above.)
                 level--;
                 continue;
             }
-            r.hit = true;
-            r.t = t;
-            r.voxel = voxel;
-            r.previous = previous;
-            r.axis = axis;
-            r.material = material;
-            return r;
+        } else {
+            uint material = TRACE_VOXEL(voxel);
+            if (material != 0u) return solidHit(r, t, voxel, axis, stepDir, material);
         }
         // Leave the empty cell of this level.
         int shift = level < 0 ? 0 : leafShift + level;
@@ -95,7 +81,9 @@ TraceResult TRACE_FUNCTION(vec3 o, vec3 d, float tStart, float tEnd, bool startI
         axis = tFace.x <= tFace.y ? (tFace.x <= tFace.z ? 0 : 2) : (tFace.y <= tFace.z ? 1 : 2);
         t = max(t, tFace[axis]);
         if (t > tEnd) return r;
-        ivec3 next = clamp(ivec3(floor(o + d * t)), cellMin, cellMax);
+        // The voxel of the exit point, clamped into the face just left, then across it (a voxel's
+        // neighbour is known without the exit point).
+        ivec3 next = level < 0 ? voxel : clamp(ivec3(floor(o + d * t)), cellMin, cellMax);
         next[axis] = positive[axis] ? cellMax[axis] + 1 : cellMin[axis] - 1;
         if (next[axis] < 0 || next[axis] >= size[axis]) return r;
         if (useOctree) {
@@ -104,9 +92,6 @@ TraceResult TRACE_FUNCTION(vec3 o, vec3 d, float tStart, float tEnd, bool startI
             int msb = findMSB(changed.x | changed.y | changed.z);
             level = min(max(level, msb - leafShift), topLevel);
         }
-        // Cells left at coarse levels are empty, so the voxel before `next` on the exit axis is empty.
-        previous = next;
-        previous[axis] -= stepDir[axis];
         voxel = next;
     }
     return r;

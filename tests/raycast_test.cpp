@@ -45,7 +45,8 @@ struct GpuDepth {
     std::vector<uint32_t> heat;
 };
 
-GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, bool octree, int leaf = 8)
+GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, bool octree, int leaf = 8,
+                     bool beam = true)
 {
     GpuWorld world(context, {volume.size(), leaf, false});
     world.upload(volume);
@@ -56,6 +57,7 @@ GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Cam
     s.width = w;
     s.height = h;
     s.useOctree = octree;
+    s.beam = beam;
     renderer.render(world, camera, s);
     return {renderer.readDepth(), renderer.readHeat()};
 }
@@ -141,6 +143,57 @@ TEST_F(GpuTest, OctreeTakesFewerStepsThanPlainTraversal)
     EXPECT_LT(a * 2, b);
     std::vector<double> plainDepth(plain.depth.begin(), plain.depth.end());
     EXPECT_LE(depthMismatches(octree.depth, plainDepth), 2u);
+}
+
+// The beam pass may only move ray starts forward over proven-empty space. Its weak spots are lone
+// voxels that few rays of a tile meet, tiles at the volume's silhouette and wide cones (few pixels,
+// wide fov, far cameras, where it stops at coarse levels), so the scenes are sparse single voxels and
+// thin rods, and the cameras span near, far, inside and grazing.
+TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
+{
+    std::mt19937 rng(4242);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    size_t totalBad = 0, totalPixels = 0;
+    uint64_t stepsWith = 0, stepsWithout = 0;
+    for (int scene = 0; scene < 6; ++scene) {
+        glm::ivec3 size(40 + scene * 9, 36 + scene * 6, 44 + scene * 5);
+        VoxelVolume volume(size);
+        int singles = 20 + scene * 15;
+        for (int n = 0; n < singles; ++n)
+            volume.set({int(u(rng) * size.x), int(u(rng) * size.y), int(u(rng) * size.z)}, MaterialId(1 + n % 3));
+        for (int x = 0; x < size.x; ++x) volume.set({x, size.y / 2, size.z - 1}, 2); // a one-voxel rod along the far edge
+        for (int cam = 0; cam < 5; ++cam) {
+            Camera camera;
+            glm::vec3 centre = glm::vec3(size) * 0.5f;
+            float distance = cam == 0 ? 1.2f : cam == 1 ? 4.0f : 12.0f;
+            camera.position = centre + glm::normalize(glm::vec3(u(rng) - 0.5, u(rng) - 0.3, u(rng) - 0.5)) * float(size.x) * distance;
+            camera.lookAt = centre + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) * float(size.x) * 0.3f;
+            if (cam == 3) { // inside
+                camera.position = glm::vec3(u(rng) * size.x, u(rng) * size.y, u(rng) * size.z);
+                camera.lookAt = camera.position + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+            } else if (cam == 4) { // grazing along the rod's face
+                camera.position = glm::vec3(-15.0f, float(size.y / 2 + 1), float(size.z - 1));
+                camera.lookAt = glm::vec3(float(size.x), float(size.y / 2 + 1) - 0.01f, float(size.z) - 0.5f);
+            }
+            camera.fovDeg = float(30.0 + 80.0 * u(rng));
+            int w = cam == 2 ? 40 : 88, h = cam == 2 ? 30 : 56; // partial tiles at the right and bottom edges
+            GpuDepth with = renderDepth(context(), volume, camera, w, h, true, 8, true);
+            GpuDepth without = renderDepth(context(), volume, camera, w, h, true, 8, false);
+            std::vector<double> reference = referenceDepth(volume, camera, w, h);
+            std::vector<double> withoutDepth(without.depth.begin(), without.depth.end());
+            size_t bad = depthMismatches(with.depth, reference);
+            EXPECT_EQ(depthMismatches(with.depth, withoutDepth, 0.0, 0.0), 0u) << "scene " << scene << " camera " << cam;
+            EXPECT_LE(bad, 2u) << "scene " << scene << " camera " << cam;
+            totalBad += bad;
+            totalPixels += with.depth.size();
+            for (size_t i = 0; i < with.heat.size(); ++i) {
+                stepsWith += with.heat[i];
+                stepsWithout += without.heat[i];
+            }
+        }
+    }
+    EXPECT_LE(double(totalBad), 0.0005 * double(totalPixels)) << totalBad << " of " << totalPixels;
+    EXPECT_LT(stepsWith, stepsWithout); // the heat map counts the beam's steps too
 }
 
 TEST_F(GpuTest, LeafSizesGiveTheSameImage)

@@ -4,6 +4,7 @@
 #include "core/ecs.h"
 #include "core/log.h"
 #include "core/range_allocator.h"
+#include "render/gpu_entities.h"
 #include "tools/bench.h"
 
 #include <algorithm>
@@ -155,6 +156,34 @@ void benchAllocator(double budget, std::vector<BenchRow>& rows)
                         std::to_string(pool.freeUnits()) + " free bricks"});
 }
 
+// The entity BVH is rebuilt on the CPU every frame: its build time is part of every frame's CPU cost.
+void benchBvhBuild(std::vector<BenchRow>& rows)
+{
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int count : {1000, 10000}) {
+        std::vector<EntityBox> byId(static_cast<size_t>(count)), boxes;
+        for (int i = 0; i < count; ++i) {
+            glm::vec3 centre = glm::vec3(u(rng), u(rng), u(rng)) * 512.0f, half = glm::vec3(8.0f + 24.0f * u(rng));
+            byId[size_t(i)].lo = centre - half;
+            byId[size_t(i)].hi = centre + half;
+            byId[size_t(i)].id = i;
+        }
+        EntityBvh bvh;
+        EntityBvhBuilder builder;
+        std::vector<double> ms;
+        for (int run = 0; run < 15; ++run) {
+            boxes = byId;
+            auto start = std::chrono::steady_clock::now();
+            builder.build(boxes, bvh);
+            ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        }
+        std::sort(ms.begin(), ms.end());
+        rows.push_back({"ecs", "entity BVH build " + std::to_string(count), ms[7], "ms",
+                        "binned SAH, one core, median of 15, " + std::to_string(bvh.nodes.size()) + " nodes, depth " + std::to_string(bvh.depth)});
+    }
+}
+
 } // namespace
 
 void benchEcs(const BenchOptions& options, std::vector<BenchRow>& rows)
@@ -164,6 +193,7 @@ void benchEcs(const BenchOptions& options, std::vector<BenchRow>& rows)
                                                           : std::vector<std::size_t>{100000, 1000000};
     for (const std::size_t count : counts) benchRegistry(count, budget, rows);
     benchAllocator(budget, rows);
+    benchBvhBuild(rows);
 }
 
 } // namespace voxel::tools

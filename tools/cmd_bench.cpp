@@ -40,6 +40,7 @@ struct RenderMode {
     const char* name;
     bool octree, shadows;
     int reflections;
+    bool beam = true;
 };
 
 // The thesis scene camera (scenes/thesis.json), scaled to the world size.
@@ -80,7 +81,10 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
     rows.push_back({"memory", "device bytes per voxel (old+new+octree)", double(doubled.deviceBytes()) / double(volumeBytes), "B/voxel",
                     concat(n, "^3 world")});
 
-    const RenderMode modes[] = {{"plain", false, false, 0}, {"octree", true, false, 0}, {"octree+shadows", true, true, 0},
+    // "without beam" is the octree mode with the beam pre-pass off, for the pre-pass's own share (the
+    // other octree rows run it where the renderer judges it pays).
+    const RenderMode modes[] = {{"plain", false, false, 0},          {"octree without beam", true, false, 0, false},
+                                {"octree", true, false, 0},          {"octree+shadows", true, true, 0},
                                 {"octree+shadows+reflections", true, true, 1}};
     std::vector<glm::ivec2> sizes = {{720, 416}, {1088, 720}, {1920, 1088}, {3840, 2160}};
     if (options.quick) sizes = {{640, 360}};
@@ -95,16 +99,28 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             s.useOctree = mode.octree;
             s.shadows = mode.shadows;
             s.reflections = mode.reflections;
+            s.beam = mode.beam;
             s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
             renderer.render(gpuWorld, camera, s); // warm-up
-            std::vector<double> ms;
-            for (int f = 0; f < frames; ++f) ms.push_back(renderer.render(gpuWorld, camera, s).raycastMs);
+            if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front())
+                logInfo("raycast shader, ", mode.name, ": ", stats);
+            std::vector<double> ms, beamMs;
+            for (int f = 0; f < frames; ++f) {
+                FrameTimings timings = renderer.render(gpuWorld, camera, s);
+                ms.push_back(timings.raycastMs);
+                beamMs.push_back(timings.beamMs);
+            }
             double m = median(ms);
             if (!mode.octree) plainMs = m;
+            std::vector<uint32_t> heat = renderer.readHeat();
+            double iterations = 0.0;
+            for (uint32_t h : heat) iterations += h;
+            iterations /= double(std::max<size_t>(1, heat.size()));
             double rays = double(size.x) * double(size.y) / (m * 1e-3);
             std::string name = concat(mode.name, " ", size.x, "x", size.y);
             rows.push_back({"render", name, m, "ms",
-                            concat(rays / 1e9, " G primary rays/s; ", 1000.0 / m, " fps; thesis scene ", n, "^3; median of ", frames,
+                            concat(rays / 1e9, " G primary rays/s; ", 1000.0 / m, " fps; ", iterations, " iterations/pixel; ",
+                                   median(beamMs) > 0.0 ? concat("beam passes ", median(beamMs), " ms; ") : std::string(), "thesis scene ", n, "^3; median of ", frames,
                                    mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
         }
     }

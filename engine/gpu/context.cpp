@@ -151,11 +151,30 @@ Context::Context(const ContextDesc& desc)
     VkPhysicalDeviceFeatures features{};
     features.shaderInt64 = supported.shaderInt64;
 
+    std::vector<const char*> deviceExtensions = desc.deviceExtensions;
+    VkPhysicalDevicePipelineExecutablePropertiesFeaturesKHR executableFeatures{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PIPELINE_EXECUTABLE_PROPERTIES_FEATURES_KHR};
+    if (desc.pipelineStatistics || envFlag("VOXEL_PIPELINE_STATISTICS")) {
+        uint32_t count = 0;
+        vkEnumerateDeviceExtensionProperties(physicalDevice_, nullptr, &count, nullptr);
+        std::vector<VkExtensionProperties> available(count);
+        vkEnumerateDeviceExtensionProperties(physicalDevice_, nullptr, &count, available.data());
+        for (const auto& e : available)
+            if (std::string(e.extensionName) == VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME) pipelineStatistics_ = true;
+        if (pipelineStatistics_) {
+            deviceExtensions.push_back(VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME);
+            executableFeatures.pipelineExecutableInfo = VK_TRUE;
+        } else {
+            logWarning("Vulkan: the device offers no pipeline statistics (VK_KHR_pipeline_executable_properties)");
+        }
+    }
+
     VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    if (pipelineStatistics_) deviceInfo.pNext = &executableFeatures;
     deviceInfo.queueCreateInfoCount = 1;
     deviceInfo.pQueueCreateInfos = &queueInfo;
-    deviceInfo.enabledExtensionCount = uint32_t(desc.deviceExtensions.size());
-    deviceInfo.ppEnabledExtensionNames = desc.deviceExtensions.data();
+    deviceInfo.enabledExtensionCount = uint32_t(deviceExtensions.size());
+    deviceInfo.ppEnabledExtensionNames = deviceExtensions.data();
     deviceInfo.pEnabledFeatures = &features;
     check(vkCreateDevice(physicalDevice_, &deviceInfo, nullptr, &device_), "vkCreateDevice");
     vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);

@@ -21,6 +21,9 @@ struct ContextDesc {
     std::string device;
     std::vector<const char*> instanceExtensions; // e.g. from glfwGetRequiredInstanceExtensions
     std::vector<const char*> deviceExtensions;   // e.g. VK_KHR_swapchain for a window
+    // Shader statistics (registers, instruction counts) of every pipeline, where the driver offers
+    // VK_KHR_pipeline_executable_properties; also on with VOXEL_PIPELINE_STATISTICS=1.
+    bool pipelineStatistics = false;
 };
 
 // Throws voxel::Error with the Vulkan result's name if a call fails.
@@ -42,6 +45,7 @@ public:
     const VkPhysicalDeviceProperties& properties() const { return properties_; }
     std::string deviceName() const { return properties_.deviceName; }
     bool validationEnabled() const { return validation_; }
+    bool pipelineStatisticsEnabled() const { return pipelineStatistics_; }
 
     // Validation messages (warnings and errors) seen since creation or the last clear.
     uint32_t validationMessageCount() const { return validationCount_.load(); }
@@ -60,6 +64,7 @@ public:
 
 private:
     bool validation_ = false;
+    bool pipelineStatistics_ = false;
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
     VkPhysicalDevice physicalDevice_ = VK_NULL_HANDLE;

@@ -290,12 +290,50 @@ ComputePipeline::ComputePipeline(Context& context, const PipelineDesc& desc)
     VkSpecializationInfo specialization{uint32_t(entries.size()), entries.data(), desc.specialization.size() * 4u, desc.specialization.data()};
     if (!entries.empty()) pipelineInfo.stage.pSpecializationInfo = &specialization;
     pipelineInfo.layout = layout_;
+    if (context.pipelineStatisticsEnabled()) pipelineInfo.flags |= VK_PIPELINE_CREATE_CAPTURE_STATISTICS_BIT_KHR;
     VkResult r = vkCreateComputePipelines(context.device(), VK_NULL_HANDLE, 1, &pipelineInfo, nullptr, &pipeline_);
     vkDestroyShaderModule(context.device(), module, nullptr);
     check(r, desc.name);
 }
 
 ComputePipeline::~ComputePipeline() { destroy(); }
+
+std::string ComputePipeline::statistics() const
+{
+    if (!context_ || !context_->pipelineStatisticsEnabled()) return {};
+    auto getProperties = reinterpret_cast<PFN_vkGetPipelineExecutablePropertiesKHR>(
+        vkGetDeviceProcAddr(context_->device(), "vkGetPipelineExecutablePropertiesKHR"));
+    auto getStatistics = reinterpret_cast<PFN_vkGetPipelineExecutableStatisticsKHR>(
+        vkGetDeviceProcAddr(context_->device(), "vkGetPipelineExecutableStatisticsKHR"));
+    if (!getProperties || !getStatistics) return {};
+    VkPipelineInfoKHR pipelineInfo{VK_STRUCTURE_TYPE_PIPELINE_INFO_KHR};
+    pipelineInfo.pipeline = pipeline_;
+    uint32_t executables = 0;
+    getProperties(context_->device(), &pipelineInfo, &executables, nullptr);
+    std::string out;
+    for (uint32_t e = 0; e < executables; ++e) {
+        VkPipelineExecutableInfoKHR info{VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_INFO_KHR};
+        info.pipeline = pipeline_;
+        info.executableIndex = e;
+        uint32_t count = 0;
+        getStatistics(context_->device(), &info, &count, nullptr);
+        std::vector<VkPipelineExecutableStatisticKHR> stats(count, {VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_STATISTIC_KHR});
+        getStatistics(context_->device(), &info, &count, stats.data());
+        for (const auto& s : stats) {
+            out += out.empty() ? "" : "; ";
+            out += s.name;
+            out += " = ";
+            switch (s.format) {
+            case VK_PIPELINE_EXECUTABLE_STATISTIC_FORMAT_BOOL32_KHR: out += s.value.b32 ? "true" : "false"; break;
+            case VK_PIPELINE_EXECUTABLE_STATISTIC_FORMAT_INT64_KHR: out += std::to_string(s.value.i64); break;
+            case VK_PIPELINE_EXECUTABLE_STATISTIC_FORMAT_UINT64_KHR: out += std::to_string(s.value.u64); break;
+            case VK_PIPELINE_EXECUTABLE_STATISTIC_FORMAT_FLOAT64_KHR: out += std::to_string(s.value.f64); break;
+            default: out += "?";
+            }
+        }
+    }
+    return out;
+}
 ComputePipeline::ComputePipeline(ComputePipeline&& other) noexcept { *this = std::move(other); }
 ComputePipeline& ComputePipeline::operator=(ComputePipeline&& other) noexcept
 {

@@ -117,6 +117,9 @@ public:
 
     void bind(VkCommandBuffer cmd, VkDescriptorSet set) const;
     void pushConstants(VkCommandBuffer cmd, const void* data, uint32_t bytes) const;
+    // The driver's statistics of the compiled shader ("name = value; ..."), empty unless the context
+    // has pipeline statistics on.
+    std::string statistics() const;
 
 private:
     void destroy();

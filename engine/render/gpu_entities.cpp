@@ -1,7 +1,11 @@
-// GpuEntityPool: pool allocation, batched uploads, per-frame records and BVH.
+// GpuEntityPool: pool allocation, batched uploads, per-frame records, and the binned-SAH BVH build
+// it runs every frame.
 #include "render/gpu_entities.h"
 
 #include <algorithm>
+#include <bit>
+#include <cfloat>
+#include <cstddef>
 #include <cstring>
 
 #include "core/error.h"
@@ -9,12 +13,321 @@
 
 namespace voxel {
 
+namespace {
+
+// SAH costs in units of one node visit (a 64-byte fetch and two slab tests). Testing an entity is
+// an index and record fetch, a ray transform and a clip against its rotated box, about two node
+// visits. (The DDA behind the clip is left out: a ray that enters an entity pays for it however
+// the tree is built.) On lavapipe, costs 1, 2 and 4 rendered the entity bench within noise.
+constexpr float kNodeCost = 1.0f;
+constexpr float kEntityCost = 2.0f;
+constexpr int kMaxBins = 16;
+// Nodes up to this many boxes get the exact sorted sweep instead of bins.
+constexpr uint32_t kSortedSplitMax = 8;
+static_assert(kSortedSplitMax >= BVH_LEAF_SIZE, "leaf decisions are made by the sorted sweep");
+static_assert(BVH_LEAF_SIZE < (1 << BVH_LEAF_COUNT_BITS), "a leaf's count must fit its bits of the link");
+
+int leafLink(uint32_t first, uint32_t count) { return ~int(first << BVH_LEAF_COUNT_BITS | count); }
+
+// Inner levels a median-split subtree over n boxes needs.
+int medianDepth(uint32_t n)
+{
+    int levels = 0;
+    for (; n > BVH_LEAF_SIZE; n = (n + 1) / 2) ++levels;
+    return levels;
+}
+
+// The build touches every entity on every level, so its inner loops work on a box corner as one
+// 4-float vector (GCC/Clang vector extension: one SSE/NEON register). Lane 3 means nothing.
+using Float4 = float __attribute__((vector_size(16)));
+static_assert(sizeof(EntityBox) == 32 && offsetof(EntityBox, hi) == 16, "EntityBox corners must load as vectors");
+
+Float4 vmin(Float4 a, Float4 b) { return a < b ? a : b; }
+Float4 vmax(Float4 a, Float4 b) { return a > b ? a : b; }
+Float4 splat(float v) { return Float4{v, v, v, v}; }
+
+Float4 lowCorner(const EntityBox& b)
+{
+    Float4 v;
+    std::memcpy(&v, &b, sizeof(v));
+    return v;
+}
+
+Float4 highCorner(const EntityBox& b)
+{
+    Float4 v;
+    std::memcpy(&v, reinterpret_cast<const char*>(&b) + offsetof(EntityBox, hi), sizeof(v));
+    return v;
+}
+
+// Doubled centre (lo + hi): only order and ratios of centres matter, so the halving is skipped.
+Float4 centre(const EntityBox& b) { return lowCorner(b) + highCorner(b); }
+
+struct Bounds {
+    Float4 lo, hi;
+
+    static Bounds empty() { return {splat(FLT_MAX), splat(-FLT_MAX)}; }
+    void grow(Float4 l, Float4 h)
+    {
+        lo = vmin(lo, l);
+        hi = vmax(hi, h);
+    }
+    void grow(const Bounds& b) { grow(b.lo, b.hi); }
+    void grow(Float4 point) { grow(point, point); }
+    float halfArea() const
+    {
+        Float4 e = vmax(hi - lo, splat(0.0f));
+        return e[0] * e[1] + e[1] * e[2] + e[2] * e[0];
+    }
+    glm::vec3 min() const { return {lo[0], lo[1], lo[2]}; }
+    glm::vec3 max() const { return {hi[0], hi[1], hi[2]}; }
+    float extent(int axis) const { return hi[axis] - lo[axis]; }
+    int widestAxis() const
+    {
+        float x = extent(0), y = extent(1), z = extent(2);
+        return x >= y ? (x >= z ? 0 : 2) : (y >= z ? 1 : 2);
+    }
+};
+
+struct Bin {
+    Bounds bounds;
+    uint32_t count;
+};
+
+// Maps box centres to bins along one axis of the node's centre bounds. The clamp comes before the
+// conversion (NaN included), so every float converts in range. The binning pass and the partition
+// both go through here, so they agree bit for bit.
+struct Binner {
+    int axis, bins;
+    float origin, scale;
+
+    Binner(const Bounds& centres, int axis, int bins)
+        : axis(axis), bins(bins), origin(centres.lo[axis]), scale(float(bins) / centres.extent(axis))
+    {
+    }
+    int operator()(const EntityBox& b) const
+    {
+        float f = (b.lo[axis] + b.hi[axis] - origin) * scale;
+        return int(f > 0.0f ? std::min(f, float(bins - 1)) : 0.0f);
+    }
+};
+
+// A chosen split of a node's boxes into [begin, mid) and [mid, end).
+struct Split {
+    int axis = -1;        // -1: none found
+    int bin = -1;         // binned splits: boxes whose centre falls in bins 0..bin go left
+    uint32_t mid = 0;
+    float cost = FLT_MAX; // sum over both sides of box count times half area
+    Bounds left = Bounds::empty(), right = Bounds::empty();
+};
+
+// What a parent stores about one child.
+struct ChildRef {
+    Bounds bounds;
+    int link;
+};
+
+class SahBuilder {
+public:
+    // Boxes move between the two buffers as they are partitioned; leaves read ids from wherever
+    // their boxes ended up.
+    SahBuilder(EntityBox* first, EntityBox* second, EntityBvh& bvh) : buffers_{first, second}, bvh_(bvh) {}
+
+    // Subtree over boxes [begin, end) of buffer `in`, with these bounds, below `above` inner nodes.
+    ChildRef build(uint32_t begin, uint32_t end, int in, const Bounds& bounds, int above)
+    {
+        uint32_t n = end - begin;
+        EntityBox* boxes = buffers_[in];
+        ChildRef leaf{bounds, leafLink(begin, n)};
+        auto makeLeaf = [&] {
+            for (uint32_t i = begin; i < end; ++i) bvh_.entities[i] = boxes[i].id;
+            return leaf;
+        };
+        if (n == 1) return makeLeaf();
+        // Near the stack limit only median splits, which bound the depth, are allowed.
+        bool depthLimited = above + medianDepth(n) >= BVH_STACK_SIZE;
+        if (depthLimited && n <= BVH_LEAF_SIZE) return makeLeaf();
+
+        Bounds centres = Bounds::empty();
+        for (uint32_t i = begin; i < end; ++i) centres.grow(centre(boxes[i]));
+        Split split;
+        int out = in;
+        if (!depthLimited && n <= kSortedSplitMax) {
+            split = sortedSplit(boxes, begin, end, centres.widestAxis());
+            float splitCost = kNodeCost + kEntityCost * split.cost / std::max(bounds.halfArea(), FLT_MIN);
+            if (n <= BVH_LEAF_SIZE && kEntityCost * float(n) <= splitCost) return makeLeaf();
+        } else if (!depthLimited) {
+            split = binnedSplit(boxes, begin, end, centres);
+            if (split.axis >= 0) {
+                out = 1 - in;
+                split.mid = partition(boxes, buffers_[out], begin, end, centres, split);
+            }
+        }
+        if (split.axis < 0) split = medianSplit(boxes, begin, end, centres);
+
+        uint32_t index = uint32_t(bvh_.nodes.size());
+        bvh_.nodes.emplace_back();
+        bvh_.depth = std::max(bvh_.depth, above + 1);
+        ChildRef c0 = build(begin, split.mid, out, split.left, above + 1);
+        ChildRef c1 = build(split.mid, end, out, split.right, above + 1);
+        bvh_.nodes[index] = {glm::vec4(c0.bounds.min(), std::bit_cast<float>(c0.link)), glm::vec4(c0.bounds.max(), 0.0f),
+                             glm::vec4(c1.bounds.min(), std::bit_cast<float>(c1.link)), glm::vec4(c1.bounds.max(), 0.0f)};
+        return {bounds, int(index)};
+    }
+
+private:
+    // 16 bins, fewer for nodes of fewer boxes, where more bins only add sweep work (nodes are
+    // about as many as entities, so per-node work counts as much as per-entity work).
+    static int binCount(uint32_t n) { return int(std::min<uint32_t>(kMaxBins, n)); }
+
+    // The exact SAH split of a small node: boxes sorted in place by centre on `axis`, every split
+    // between neighbours tried. Cheaper than binning where boxes are few, and it also separates
+    // boxes whose centres coincide.
+    static Split sortedSplit(EntityBox* boxes, uint32_t begin, uint32_t end, int axis)
+    {
+        auto key = [axis](const EntityBox& b) { return b.lo[axis] + b.hi[axis]; };
+        for (uint32_t i = begin + 1; i < end; ++i) {
+            EntityBox b = boxes[i];
+            uint32_t j = i;
+            for (; j > begin && key(boxes[j - 1]) > key(b); --j) boxes[j] = boxes[j - 1];
+            boxes[j] = b;
+        }
+        uint32_t n = end - begin;
+        float rightArea[kSortedSplitMax]; // rightArea[i]: boxes begin + i .. end - 1
+        Bounds r = Bounds::empty();
+        for (uint32_t i = n - 1; i > 0; --i) {
+            r.grow(lowCorner(boxes[begin + i]), highCorner(boxes[begin + i]));
+            rightArea[i] = r.halfArea();
+        }
+        Split best;
+        best.axis = axis;
+        best.mid = begin + n / 2; // kept only if every cost overflows
+        Bounds l = Bounds::empty();
+        for (uint32_t i = 1; i < n; ++i) {
+            l.grow(lowCorner(boxes[begin + i - 1]), highCorner(boxes[begin + i - 1]));
+            float cost = float(i) * l.halfArea() + float(n - i) * rightArea[i];
+            if (cost < best.cost) {
+                best.cost = cost;
+                best.mid = begin + i;
+            }
+        }
+        for (uint32_t i = begin; i < end; ++i) (i < best.mid ? best.left : best.right).grow(lowCorner(boxes[i]), highCorner(boxes[i]));
+        return best;
+    }
+
+    // The cheapest binned-SAH plane of [begin, end) across the widest axis of the centres; axis -1
+    // when all centres coincide. (Binning all three axes was measured: 25% more build time and no
+    // faster rendering.)
+    static Split binnedSplit(const EntityBox* boxes, uint32_t begin, uint32_t end, const Bounds& centres)
+    {
+        Split best;
+        int axis = centres.widestAxis();
+        if (!(centres.extent(axis) > 0.0f)) return best;
+        int bins = binCount(end - begin);
+        Binner binner(centres, axis, bins);
+        Bin bin[kMaxBins];
+        for (int j = 0; j < bins; ++j) bin[j] = Bin{Bounds::empty(), 0};
+        for (uint32_t i = begin; i < end; ++i) {
+            Bin& target = bin[binner(boxes[i])];
+            target.bounds.grow(lowCorner(boxes[i]), highCorner(boxes[i]));
+            ++target.count;
+        }
+        // rightArea[j], rightCount[j]: all bins above j (the plane after bin j).
+        float rightArea[kMaxBins];
+        uint32_t rightCount[kMaxBins];
+        Bounds r = Bounds::empty();
+        uint32_t rc = 0;
+        for (int j = bins - 1; j > 0; --j) {
+            r.grow(bin[j].bounds);
+            rc += bin[j].count;
+            rightArea[j - 1] = r.halfArea();
+            rightCount[j - 1] = rc;
+        }
+        Bounds l = Bounds::empty();
+        uint32_t lc = 0;
+        for (int j = 0; j < bins - 1; ++j) {
+            l.grow(bin[j].bounds);
+            lc += bin[j].count;
+            // A plane after an empty bin splits exactly as the one before it.
+            if (bin[j].count == 0 || rightCount[j] == 0) continue;
+            float cost = float(lc) * l.halfArea() + float(rightCount[j]) * rightArea[j];
+            if (cost < best.cost) {
+                best.cost = cost;
+                best.bin = j;
+            }
+        }
+        if (best.bin < 0) return best;
+        best.axis = axis;
+        for (int j = 0; j < bins; ++j) (j <= best.bin ? best.left : best.right).grow(bin[j].bounds);
+        return best;
+    }
+
+    // Copies [begin, end) of `from` to `to`, the split's left boxes first. Branch-free (every box
+    // is written to both ends and the wrong copy overwritten later): which side a box goes to is
+    // a coin toss the branch predictor would lose half the time.
+    static uint32_t partition(const EntityBox* from, EntityBox* to, uint32_t begin, uint32_t end, const Bounds& centres, const Split& split)
+    {
+        Binner binner(centres, split.axis, binCount(end - begin));
+        size_t left = begin, right = end - 1;
+        for (uint32_t i = begin; i < end; ++i) {
+            const EntityBox& b = from[i];
+            bool isLeft = binner(b) <= split.bin;
+            to[left] = b;
+            to[right] = b;
+            left += isLeft;
+            right -= !isLeft;
+        }
+        return uint32_t(left);
+    }
+
+    // Halves [begin, end) in place by centre on the widest centre axis (any order when all coincide).
+    static Split medianSplit(EntityBox* boxes, uint32_t begin, uint32_t end, const Bounds& centres)
+    {
+        Split split;
+        split.axis = centres.widestAxis();
+        split.mid = begin + (end - begin) / 2;
+        int axis = split.axis;
+        std::nth_element(boxes + begin, boxes + split.mid, boxes + end,
+                         [axis](const EntityBox& p, const EntityBox& q) { return p.lo[axis] + p.hi[axis] < q.lo[axis] + q.hi[axis]; });
+        for (uint32_t i = begin; i < end; ++i) (i < split.mid ? split.left : split.right).grow(lowCorner(boxes[i]), highCorner(boxes[i]));
+        return split;
+    }
+
+    EntityBox* buffers_[2];
+    EntityBvh& bvh_;
+};
+
+} // namespace
+
+void EntityBvhBuilder::build(std::vector<EntityBox>& boxes, EntityBvh& bvh)
+{
+    require(boxes.size() < (size_t(1) << (31 - BVH_LEAF_COUNT_BITS)), "entity BVH: too many entities for a leaf link");
+    bvh.nodes.clear();
+    bvh.depth = 0;
+    bvh.entities.resize(boxes.size());
+    if (boxes.empty()) return;
+    bvh.nodes.reserve(boxes.size());
+    scratch_.resize(boxes.size());
+    Bounds all = Bounds::empty();
+    for (const EntityBox& b : boxes) all.grow(lowCorner(b), highCorner(b));
+    SahBuilder builder(boxes.data(), scratch_.data(), bvh);
+    ChildRef root = builder.build(0, uint32_t(boxes.size()), 0, all, 0);
+    if (root.link < 0) {
+        // Everything fits one leaf: a root holding it and an empty slot (count 0) with the same box.
+        float empty = std::bit_cast<float>(leafLink(0, 0));
+        bvh.nodes.push_back({glm::vec4(all.min(), std::bit_cast<float>(root.link)), glm::vec4(all.max(), 0.0f),
+                             glm::vec4(all.min(), empty), glm::vec4(all.max(), 0.0f)});
+        bvh.depth = 1;
+    }
+}
+
 GpuEntityPool::GpuEntityPool(gpu::Context& context, const GpuEntityPoolDesc& desc)
     : context_(context), desc_(desc), voxelAllocator_(desc.voxelBytes / kVoxelUnit), countAllocator_(desc.countCapacity)
 {
     require(desc.maxEntities > 0 && desc.voxelBytes >= kVoxelUnit && desc.countCapacity > 0, "entity pool: empty capacity");
     records_ = gpu::Buffer(context, {VkDeviceSize(desc.maxEntities) * sizeof(gpu::EntityRecord)});
-    bvhNodes_ = gpu::Buffer(context, {VkDeviceSize(2 * desc.maxEntities) * sizeof(gpu::BvhNode)});
+    // n entities need at most max(1, n - 1) nodes: each inner node holds both children.
+    bvhNodes_ = gpu::Buffer(context, {VkDeviceSize(desc.maxEntities) * sizeof(gpu::BvhNode)});
     bvhEntities_ = gpu::Buffer(context, {VkDeviceSize(desc.maxEntities) * sizeof(int)});
     voxels_ = gpu::Buffer(context, {VkDeviceSize(desc.voxelBytes)});
     counts_ = gpu::Buffer(context, {VkDeviceSize(desc.countCapacity) * sizeof(uint32_t)});
@@ -127,61 +440,21 @@ gpu::EntityRecord GpuEntityPool::record(const Slot& slot) const
     return r;
 }
 
-void GpuEntityPool::buildBvh(std::vector<gpu::BvhNode>& nodes, uint32_t index, std::vector<int>& order, const std::vector<glm::vec3>& lo,
-                             const std::vector<glm::vec3>& hi, const std::vector<glm::vec3>& centre, uint32_t begin, uint32_t end)
-{
-    glm::vec3 bmin(1e30f), bmax(-1e30f), cmin(1e30f), cmax(-1e30f);
-    for (uint32_t i = begin; i < end; ++i) {
-        bmin = glm::min(bmin, lo[size_t(order[i])]);
-        bmax = glm::max(bmax, hi[size_t(order[i])]);
-        cmin = glm::min(cmin, centre[size_t(order[i])]);
-        cmax = glm::max(cmax, centre[size_t(order[i])]);
-    }
-    auto bits = [](int v) {
-        float f;
-        std::memcpy(&f, &v, sizeof(f));
-        return f;
-    };
-    if (end - begin <= BVH_LEAF_SIZE) {
-        nodes[index] = {glm::vec4(bmin, bits(int(begin))), glm::vec4(bmax, bits(int(end - begin)))};
-        return;
-    }
-    // Median split on the widest axis of the centres; children adjacent so the shader finds the
-    // second at first + 1.
-    glm::vec3 extent = cmax - cmin;
-    int axis = extent.x >= extent.y ? (extent.x >= extent.z ? 0 : 2) : (extent.y >= extent.z ? 1 : 2);
-    uint32_t mid = begin + (end - begin) / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
-                     [&](int a, int b) { return centre[size_t(a)][axis] < centre[size_t(b)][axis]; });
-    uint32_t children = uint32_t(nodes.size());
-    nodes.resize(nodes.size() + 2);
-    buildBvh(nodes, children, order, lo, hi, centre, begin, mid);
-    buildBvh(nodes, children + 1, order, lo, hi, centre, mid, end);
-    nodes[index] = {glm::vec4(bmin, bits(int(children))), glm::vec4(bmax, bits(0))};
-}
-
 void GpuEntityPool::commit()
 {
     // Records for every slot (unused ones are never referenced), BVH over live entities.
-    std::vector<gpu::EntityRecord> records(slots_.size());
-    std::vector<int> order;
-    std::vector<glm::vec3> lo(slots_.size()), hi(slots_.size()), centre(slots_.size());
+    frameRecords_.assign(slots_.size(), gpu::EntityRecord{});
+    bvhBoxes_.clear();
     for (size_t i = 0; i < slots_.size(); ++i) {
         if (!slots_[i].used) continue;
-        records[i] = record(slots_[i]);
-        worldBounds(slots_[i].size, slots_[i].position, slots_[i].rotation, lo[i], hi[i]);
-        centre[i] = (lo[i] + hi[i]) * 0.5f;
-        order.push_back(int(i));
+        frameRecords_[i] = record(slots_[i]);
+        EntityBox box{};
+        box.id = int(i);
+        worldBounds(slots_[i].size, slots_[i].position, slots_[i].rotation, box.lo, box.hi);
+        bvhBoxes_.push_back(box);
     }
-    std::vector<gpu::BvhNode> nodes;
-    if (!order.empty()) {
-        nodes.reserve(2 * order.size());
-        nodes.resize(1);
-        buildBvh(nodes, 0, order, lo, hi, centre, 0, uint32_t(order.size()));
-    }
-    bvhNodeCount_ = uint32_t(nodes.size());
-    require(nodes.size() <= 2 * size_t(desc_.maxEntities) + 8 && nodes.size() * sizeof(gpu::BvhNode) <= bvhNodes_.size(),
-            "entity pool: BVH larger than its buffer");
+    bvhBuilder_.build(bvhBoxes_, bvh_);
+    require(bvh_.nodes.size() * sizeof(gpu::BvhNode) <= bvhNodes_.size(), "entity pool: BVH larger than its buffer");
 
     auto queue = [&](const gpu::Buffer& buffer, const void* data, size_t bytes) {
         if (bytes == 0) return;
@@ -189,9 +462,9 @@ void GpuEntityPool::commit()
         std::memcpy(p.bytes.data(), data, bytes);
         pending_.push_back(std::move(p));
     };
-    queue(records_, records.data(), records.size() * sizeof(gpu::EntityRecord));
-    queue(bvhNodes_, nodes.data(), nodes.size() * sizeof(gpu::BvhNode));
-    queue(bvhEntities_, order.data(), order.size() * sizeof(int));
+    queue(records_, frameRecords_.data(), frameRecords_.size() * sizeof(gpu::EntityRecord));
+    queue(bvhNodes_, bvh_.nodes.data(), bvh_.nodes.size() * sizeof(gpu::BvhNode));
+    queue(bvhEntities_, bvh_.entities.data(), bvh_.entities.size() * sizeof(int));
 
     // One staging buffer and one submit for everything queued.
     size_t total = 0;

@@ -2,7 +2,7 @@
 // (lavapipe has no descriptor arrays, so one image per entity is not an option), allocated with a
 // coalescing range allocator so memory does not fragment without bound as entities come and go.
 // Each frame commit() writes the per-entity records (transforms) and rebuilds the BVH over their
-// world bounds.
+// world bounds (binned SAH, in the two-boxes-per-node layout of voxel_types.h).
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -18,6 +18,37 @@
 #include "voxel_types.h"
 
 namespace voxel {
+
+// One box of the BVH build: an entity's world bounds and the id its leaf lists. 32 bytes with each
+// corner on a 16-byte boundary, so the build loads a corner (with id or padding as a fourth lane
+// it ignores) as one vector.
+struct alignas(16) EntityBox {
+    glm::vec3 lo;
+    int id = 0;
+    glm::vec3 hi;
+    float unused = 0.0f;
+};
+
+// The entity BVH exactly as the shader reads it: `nodes` is the BvhNode array (node 0 the root),
+// `entities` the ids in leaf order.
+struct EntityBvh {
+    std::vector<gpu::BvhNode> nodes;
+    std::vector<int> entities;
+    int depth = 0; // inner nodes on the longest root-to-leaf path, at most BVH_STACK_SIZE
+};
+
+// Builds the entity BVH by the surface area heuristic: 16 bins across the widest axis of the
+// centres, an exact sorted sweep for nodes of up to 8 boxes, leaves of up to BVH_LEAF_SIZE where
+// they cost less than a split. It runs every frame, so it keeps its working memory, and the
+// caller's vectors keep theirs, between builds.
+class EntityBvhBuilder {
+public:
+    // Builds `bvh` over `boxes`, leaving their order unspecified. No boxes: an empty BVH.
+    void build(std::vector<EntityBox>& boxes, EntityBvh& bvh);
+
+private:
+    std::vector<EntityBox> scratch_;
+};
 
 struct GpuEntityPoolDesc {
     uint32_t voxelBytes = 64u << 20;   // pool for all entity voxels
@@ -46,7 +77,9 @@ public:
     void commit();
 
     uint32_t entityCount() const { return liveCount_; }
-    uint32_t bvhNodeCount() const { return bvhNodeCount_; }
+    uint32_t bvhNodeCount() const { return uint32_t(bvh_.nodes.size()); }
+    // The BVH of the last commit (CPU copy of what the GPU buffers hold).
+    const EntityBvh& bvh() const { return bvh_; }
     const gpu::Buffer& records() const { return records_; }
     const gpu::Buffer& bvhNodes() const { return bvhNodes_; }
     const gpu::Buffer& bvhEntities() const { return bvhEntities_; }
@@ -77,8 +110,6 @@ private:
 
     void queueVolume(Handle handle, const VoxelVolume& volume);
     gpu::EntityRecord record(const Slot& slot) const;
-    void buildBvh(std::vector<gpu::BvhNode>& nodes, uint32_t index, std::vector<int>& order, const std::vector<glm::vec3>& lo,
-                  const std::vector<glm::vec3>& hi, const std::vector<glm::vec3>& centre, uint32_t begin, uint32_t end);
 
     gpu::Context& context_;
     GpuEntityPoolDesc desc_;
@@ -86,8 +117,12 @@ private:
     std::vector<Slot> slots_;
     std::vector<Handle> freeHandles_;
     uint32_t liveCount_ = 0;
-    uint32_t bvhNodeCount_ = 0;
     std::vector<PendingUpload> pending_;
+    // Per-frame scratch kept between commits so the rebuild does not allocate.
+    std::vector<gpu::EntityRecord> frameRecords_;
+    std::vector<EntityBox> bvhBoxes_;
+    EntityBvhBuilder bvhBuilder_;
+    EntityBvh bvh_;
     gpu::Buffer records_, bvhNodes_, bvhEntities_, voxels_, counts_;
 };
 

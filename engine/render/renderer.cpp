@@ -6,11 +6,16 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "shaders/beam_comp.h"
+#include "shaders/beam_pyramid_comp.h"
 #include "shaders/median_comp.h"
 #include "shaders/raycast_comp.h"
 
 namespace voxel {
 namespace {
+
+// Image size from which GPUs run the beam pre-pass (see record()).
+constexpr size_t kBeamMinimumGpuPixels = 3'000'000;
 
 gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
 {
@@ -18,14 +23,48 @@ gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
                            {VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            0,
                            "raycast",
                            std::move(specialization)};
     return desc;
 }
 
+// Level table of the beam pass's bit pyramid: every octree level padded by one cell on each side.
+gpu::BeamPyramid beamPyramid(const gpu::OctreeInfo& octree)
+{
+    gpu::BeamPyramid pyramid{};
+    int words = 0;
+    for (int level = 0; level < octree.volume.w; ++level) {
+        glm::ivec3 padded = glm::ivec3(octree.levels[level]) + 2;
+        int rowWords = (padded.x + 31) / 32;
+        pyramid.levels[level].dims = glm::ivec4(padded, words);
+        pyramid.levels[level].rowWords = glm::ivec4(rowWords, 0, 0, 0);
+        words += rowWords * padded.y * padded.z;
+    }
+    pyramid.totals = glm::ivec4(0, words, octree.volume.w, 0);
+    return pyramid;
+}
+
+gpu::PipelineDesc beamPyramidDesc(uint32_t pass)
+{
+    return {spirv_beam_pyramid,
+            {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+            0,
+            pass == 0 ? "beam occupancy" : "beam dilation",
+            {pass}};
+}
+
 } // namespace
+
+uint32_t Renderer::beamSegments() const
+{
+    // The beam pass's time is its longest walk on a GPU, so there several invocations share a tile;
+    // lavapipe pays for the total work instead.
+    return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 1u : 8u;
+}
 
 gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities)
 {
@@ -33,7 +72,10 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
-    variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u}))});
+    // Per-device choices measured in docs/benchmarks.md (see raycast.comp).
+    uint32_t gpuDevice = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 0u : 1u;
+    variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, gpuDevice,
+                                                                          1u - gpuDevice}))});
     return variants_.back().pipeline;
 }
 
@@ -54,31 +96,62 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
 
     raycast_ = gpu::ComputePipeline(context, raycastDesc({}));
     noEntities_ = gpu::Buffer(context, {256});
+    size_t tiles = size_t((width + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X) * size_t((height + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y);
+    beams_ = gpu::Buffer(context, {tiles * sizeof(gpu::BeamStart)});
+    tileEntities_ = gpu::Buffer(context, {tiles * TILE_ENTITY_SLOTS * sizeof(int32_t)});
+    for (uint32_t collect : {0u, 1u})
+        beam_[collect] = gpu::ComputePipeline(context, {spirv_beam,
+                                                        {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                                        0,
+                                                        "beam",
+                                                        {collect, beamSegments()}});
+    beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
+    beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
     median_ = gpu::ComputePipeline(context, {spirv_median, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}, 0, "median"});
     medianSet_ = gpu::DescriptorSet(context, median_);
     medianSet_.bind(0, color_).bind(1, filtered_);
 }
 
-gpu::DescriptorSet& Renderer::raycastSetFor(GpuWorld& world, const GpuEntityPool* entities)
+Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* entities)
 {
     const gpu::Image* volume = &world.current();
     const gpu::Buffer* counts = &world.octreeCounts();
     for (auto& bound : sets_)
-        if (bound.volume == volume && bound.counts == counts && bound.entities == entities) return bound.set;
+        if (bound.volume == volume && bound.counts == counts && bound.entities == entities) return bound;
     BoundSet bound;
     bound.volume = volume;
     bound.counts = counts;
     bound.entities = entities;
     bound.set = gpu::DescriptorSet(context_, raycast_);
     bound.set.bind(0, world.current()).bind(1, world.octreeCounts()).bind(2, params_).bind(3, world.palette())
-        .bind(4, color_).bind(5, depth_).bind(6, heat_);
+        .bind(4, color_).bind(5, depth_).bind(6, heat_).bind(12, beams_)
+        .bind(13, world.current()).bind(14, tileEntities_);
     if (entities)
         bound.set.bind(7, entities->records()).bind(8, entities->bvhNodes()).bind(9, entities->bvhEntities())
             .bind(10, entities->voxels()).bind(11, entities->counts());
     else
         for (uint32_t b = 7; b <= 11; ++b) bound.set.bind(b, noEntities_);
+    bound.pyramid = beamPyramid(world.octreeInfo());
+    bound.pyramidInfo = gpu::Buffer(context_, {sizeof(gpu::BeamPyramid), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryUsage::HostVisible, "beam pyramid"});
+    bound.pyramidInfo.upload(&bound.pyramid, sizeof(bound.pyramid));
+    size_t words = size_t(std::max(1, bound.pyramid.totals.y));
+    bound.pyramidOccupied = gpu::Buffer(context_, {words * sizeof(uint32_t)});
+    bound.pyramidBits = gpu::Buffer(context_, {words * sizeof(uint32_t)});
+    bound.pyramidSet = gpu::DescriptorSet(context_, beamOccupancy_);
+    bound.pyramidSet.bind(0, world.octreeCounts()).bind(1, params_).bind(2, bound.pyramidInfo).bind(3, bound.pyramidOccupied)
+        .bind(4, bound.pyramidBits);
+    bound.beamSet = gpu::DescriptorSet(context_, beam_[0]);
+    bound.beamSet.bind(0, params_).bind(1, bound.pyramidInfo).bind(2, bound.pyramidBits).bind(3, beams_).bind(6, tileEntities_)
+        .bind(7, world.octreeCounts());
+    if (entities)
+        bound.beamSet.bind(4, entities->bvhNodes()).bind(5, entities->bvhEntities());
+    else
+        bound.beamSet.bind(4, noEntities_).bind(5, noEntities_);
     sets_.push_back(std::move(bound));
-    return sets_.back().set;
+    return sets_.back();
 }
 
 void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool* entities, const Camera& camera,
@@ -93,7 +166,12 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     params.cameraUp = glm::vec4(glm::vec3(basis.up * basis.tanHalfFov), 0.0f);
     params.sunDirection = glm::vec4(glm::normalize(settings.sunDirection), 0.0f);
     params.skyColor = glm::vec4(0.38f, 0.58f, 0.86f, settings.ambient);
-    int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0);
+    // The beam passes cost a GPU a nearly fixed 0.1-0.26 ms (their walks are long chains of
+    // dependent fetches); on an H100 they paid at 3840x2160 (1.15 against 1.24 ms) but not at
+    // 1920x1088 or below. lavapipe pays for work, not latency, and gains at every size.
+    bool cpuDevice = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    bool beam = settings.useOctree && settings.beam && (cpuDevice || size_t(width_) * size_t(height_) >= kBeamMinimumGpuPixels);
+    int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
     params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), 0, 0) : glm::ivec4(0);
     params.octree = world.octreeInfo();
@@ -104,7 +182,25 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     timestamps_.reset(cmd);
     timestamps_.write(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
     bool hasEntities = entities && entities->entityCount() > 0;
-    raycastVariant(flags, params.image.w, hasEntities).bind(cmd, raycastSetFor(world, entities).handle());
+    BoundSet& sets = setsFor(world, entities);
+    if (beam) {
+        int tilesX = (width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X, tilesY = (height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y;
+        // The pyramid follows the counts, which edits change between frames: rebuilt every frame.
+        uint32_t wordGroups = uint32_t((sets.pyramid.totals.y + 63) / 64);
+        beamOccupancy_.bind(cmd, sets.pyramidSet.handle());
+        vkCmdDispatch(cmd, wordGroups, 1, 1);
+        gpu::computeBarrier(cmd);
+        beamDilation_.bind(cmd, sets.pyramidSet.handle()); // same layout, so the same set
+        vkCmdDispatch(cmd, wordGroups, 1, 1);
+        gpu::computeBarrier(cmd);
+        beam_[hasEntities ? 1 : 0].bind(cmd, sets.beamSet.handle());
+        uint32_t tilesPerGroup = 64u / beamSegments();
+        vkCmdDispatch(cmd, (uint32_t(tilesX * tilesY) + tilesPerGroup - 1) / tilesPerGroup, 1, 1);
+        gpu::computeBarrier(cmd);
+    }
+    timestamps_.write(cmd, 3);
+    lastVariant_ = &raycastVariant(flags, params.image.w, hasEntities);
+    lastVariant_->bind(cmd, sets.set.handle());
     vkCmdDispatch(cmd, uint32_t((width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X), uint32_t((height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y), 1);
     timestamps_.write(cmd, 1);
     if (settings.medianFilter) {
@@ -124,9 +220,10 @@ FrameTimings Renderer::render(GpuWorld& world, const GpuEntityPool* entities, co
 
 FrameTimings Renderer::lastTimings() const
 {
-    std::vector<double> ms = timestamps_.readMilliseconds(3);
+    std::vector<double> ms = timestamps_.readMilliseconds(4);
     FrameTimings t;
     t.raycastMs = ms[1] - ms[0];
+    t.beamMs = ms[3] - ms[0];
     t.medianMs = ms[2] - ms[1];
     t.totalMs = ms[2] - ms[0];
     return t;

@@ -11,7 +11,8 @@
 namespace voxel {
 
 struct FrameTimings {
-    double raycastMs = 0.0;
+    double raycastMs = 0.0; // the beam passes and the raycast
+    double beamMs = 0.0;    // of which the beam passes (pyramid, tile starts and entity lists)
     double medianMs = 0.0;
     double totalMs = 0.0;
 };
@@ -37,33 +38,45 @@ public:
 
     gpu::Image& colorImage() { return settingsMedian_ ? filtered_ : color_; }
 
+    // Driver statistics of the raycast variant the last frame used (see gpu::ContextDesc).
+    std::string lastRaycastStatistics() const { return lastVariant_ ? lastVariant_->statistics() : std::string(); }
+
 private:
-    gpu::DescriptorSet& raycastSetFor(GpuWorld& world, const GpuEntityPool* entities);
+    struct BoundSet;
+    BoundSet& setsFor(GpuWorld& world, const GpuEntityPool* entities);
 
     gpu::Context& context_;
     int width_, height_;
     gpu::Image color_, filtered_;
     gpu::Buffer depth_, heat_, params_;
     gpu::Buffer noEntities_; // bound to the entity slots when a frame has no entity pool
+    gpu::Buffer beams_;        // BeamStart per raycast tile
+    gpu::Buffer tileEntities_; // TILE_ENTITY_SLOTS ints per tile: entities the tile's cone meets
     // Raycast pipeline variants by (flags, bounces, entities present), built on first use.
     struct RaycastVariant {
         uint32_t key;
         gpu::ComputePipeline pipeline;
     };
     gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities);
+    uint32_t beamSegments() const; // invocations per tile in the beam pass
     std::vector<RaycastVariant> variants_;
-    gpu::ComputePipeline raycast_, median_;
+    gpu::ComputePipeline raycast_, median_, beamOccupancy_, beamDilation_;
+    gpu::ComputePipeline beam_[2]; // without, with the per-tile entity lists
     gpu::DescriptorSet medianSet_;
     // Descriptor sets per (world, volume image) pair, rebuilt when the world or its current image changes.
     struct BoundSet {
         const gpu::Image* volume = nullptr;
         const gpu::Buffer* counts = nullptr;
         const GpuEntityPool* entities = nullptr;
-        gpu::DescriptorSet set;
+        gpu::DescriptorSet set, beamSet, pyramidSet;
+        // The beam pass's dilated bit pyramid of this world (BeamPyramid in voxel_types.h).
+        gpu::BeamPyramid pyramid{};
+        gpu::Buffer pyramidInfo, pyramidOccupied, pyramidBits;
     };
     std::vector<BoundSet> sets_;
     gpu::TimestampQueries timestamps_;
     bool settingsMedian_ = false;
+    const gpu::ComputePipeline* lastVariant_ = nullptr;
 };
 
 // Host-side heat map colouring: iterations scaled by `scale` (0: by the image's maximum) through a

@@ -22,6 +22,7 @@
 #define RENDER_FLAG_OCTREE 1
 #define RENDER_FLAG_SHADOWS 2
 #define RENDER_FLAG_HEATMAP 4
+#define RENDER_FLAG_BEAM 8              /* primary rays start where the beam pass proved their tile empty */
 
 #define ENTITY_MAX_LEVELS 8
 #define BVH_STACK_SIZE 32
@@ -30,6 +31,7 @@
 #define RAYCAST_GROUP_X 8
 #define RAYCAST_GROUP_Y 8
 #define OCTREE_BUILD_GROUP 8
+#define TILE_ENTITY_SLOTS 16            /* per tile: a count (-1: too many, walk the BVH) and up to 15 entities */
 
 #include "shared_prelude.h"
 VOXEL_SHARED_BEGIN
@@ -54,12 +56,50 @@ struct EntityRecord {
     ivec4 levelOffsets[2];              /* level l's offset from data.y at [l / 4][l % 4] */
 };
 
-/* Bounding volume hierarchy over the entities' world AABBs, rebuilt on the CPU each frame.
- * Inner node: children at index `first` and `first + 1`; leaf: entities first .. first+count-1 of
- * the BVH-ordered entity index list. Integers travel in w as float bits. */
+/* Bounding volume hierarchy over the entities' world AABBs (binned SAH), rebuilt on the CPU each
+ * frame. A node holds the boxes of both its children, so one 64-byte fetch tests two boxes; node 0
+ * is the root and has no box of its own. Each child has a link (int bits in its min.w):
+ *
+ *   link >= 0   inner node bvhNodes[link]
+ *   link <  0   leaf: with packed = ~link, entities first = packed >> BVH_LEAF_COUNT_BITS and on,
+ *               count = packed & ((1 << BVH_LEAF_COUNT_BITS) - 1) of them, of the BVH-ordered entity
+ *               list (bvhEntities). Count 0 is an empty slot (a root whose whole set is one leaf).
+ *
+ * The count travels in the link so a stack entry is one int. No root-to-leaf path has more than
+ * BVH_STACK_SIZE inner nodes (the build falls back to median splits near the limit), so the
+ * shader's stack of far children never overflows. */
+#define BVH_LEAF_COUNT_BITS 3
 struct BvhNode {
-    vec4 boundsMin;                     /* xyz; w: intBitsToFloat(first) */
-    vec4 boundsMax;                     /* xyz; w: intBitsToFloat(count, 0 = inner node) */
+    vec4 min0;                          /* child 0 box min xyz; w: intBitsToFloat(link of child 0) */
+    vec4 max0;                          /* child 0 box max xyz; w: 0 */
+    vec4 min1;                          /* child 1 box min xyz; w: intBitsToFloat(link of child 1) */
+    vec4 max1;                          /* child 1 box max xyz; w: 0 */
+};
+
+/* The beam pass's view of the world: a pyramid of bits, one per octree cell, set where the cell or one
+ * of its 26 neighbours at the same level holds a solid voxel ("something solid within one cell").
+ * Each level is padded by one cell on every side (cell -1 .. dims), so cells just outside the volume
+ * answer too. Level l, padded dims p = dims_l + 2, cell c (-1 .. dims_l):
+ *
+ *   q = c + 1;   word = first + (q.z * p.y + q.y) * rowWords + q.x / 32;   bit = q.x % 32
+ *
+ * Built every frame from the counts by beam_pyramid.comp. */
+struct BeamLevel {
+    ivec4 dims;                         /* xyz: padded dims, w: first word of the level */
+    ivec4 rowWords;                     /* x: words per row (32 cells each) */
+};
+
+struct BeamPyramid {
+    BeamLevel levels[VOXEL_MAX_LEVELS];
+    ivec4 totals;                       /* y: words, z: level count */
+};
+
+/* Beam pass result per raycast workgroup tile, row-major over tiles. */
+struct BeamStart {
+    float t;                            /* no primary ray of the tile hits the world before t; 1e30: none hits it */
+    int level;                          /* octree level the tile's rays start at, -1: the default */
+    uint steps;                         /* beam iterations (shared by the tile's pixels in the heat map) */
+    uint unused;
 };
 
 struct RenderParams {

@@ -1,0 +1,270 @@
+// Beam pre-pass: one invocation per raycast workgroup tile (RAYCAST_GROUP_X x RAYCAST_GROUP_Y pixels)
+// proves a distance before which no primary ray of the tile can hit the world, so those rays start
+// there instead of each walking the empty cells above the ground on its own.
+//
+// Why it is conservative: every pixel-centre ray of the tile lies in the cone around the tile's
+// centre ray c(t) = o + t d with half-angle theta, bounded by the four corner pixels (the cone meets
+// the image plane in a convex ellipse, so holding the corners holds the whole tile). A point p of the
+// cone whose projection on the axis is tau lies within r = tau tan(theta) of c(tau). A cell's bit in
+// the dilated pyramid (BeamPyramid) is clear only when no solid voxel lies in it or in any cell of
+// its level next to it, i.e. within one cell edge of it. So while r is smaller than the level's cell
+// edge (less a margin for the walk's rounding), the cone has no solid point whose axis point lies in
+// a clear cell, and the walk of c(t), with the raycaster's exit-face DDA, passes every clear cell.
+// It descends into set cells while the cone is narrower than the finer cells, climbs where it grows
+// wider than the current ones, and stops at the first set cell it cannot refine. Every solid point
+// p the tile's rays can reach then has |p - o| >= tau(p) >= the distance it stopped at.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "voxel_types.h"
+
+layout(local_size_x = 64) in;
+layout(constant_id = 0) const int kCollectEntities = 0;
+// Invocations per tile (1, 2, 4, 8, ... up to 64), each walking one stretch of the tile's axis.
+layout(constant_id = 1) const int kSegments = 8;
+const float kMargin = 0.1; // voxels, for the walk's rounding
+const int kRefineLeaves = 6;
+
+layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
+layout(std140, set = 0, binding = 1) uniform Pyramid { BeamPyramid pyramid; };
+layout(std430, set = 0, binding = 2) readonly buffer Bits { uint beamBits[]; };
+layout(std430, set = 0, binding = 3) writeonly buffer Beams { BeamStart beams[]; };
+layout(std430, set = 0, binding = 4) readonly buffer BvhNodes { BvhNode bvhNodes[]; };
+layout(std430, set = 0, binding = 5) readonly buffer BvhEntities { int bvhEntities[]; };
+layout(std430, set = 0, binding = 6) writeonly buffer TileEntities { int tileEntities[]; };
+layout(std430, set = 0, binding = 7) readonly buffer OctreeCounts { uint octreeCounts[]; };
+
+#define OCTREE params.octree
+#include "camera_ray.glsl"
+
+const float kHuge = 1e30;
+
+// Cell -1 .. dims of a level; anything further out is empty.
+bool nearSolid(int level, ivec3 cell)
+{
+    BeamLevel L = pyramid.levels[level];
+    ivec3 q = cell + 1;
+    if (any(lessThan(q, ivec3(0))) || any(greaterThanEqual(q, L.dims.xyz))) return false;
+    uint word = beamBits[L.dims.w + (q.z * L.dims.y + q.y) * L.rowWords.x + (q.x >> 5)];
+    return ((word >> (q.x & 31)) & 1u) != 0u;
+}
+
+vec3 safeInverse(vec3 d)
+{
+    return vec3(d.x != 0.0 ? 1.0 / d.x : kHuge, d.y != 0.0 ? 1.0 / d.y : kHuge, d.z != 0.0 ? 1.0 / d.z : kHuge);
+}
+
+// Whether a leaf overlapping the voxel-space box [lo, hi] holds a solid voxel.
+bool anySolidLeaf(vec3 lo, vec3 hi)
+{
+    int shift = OCTREE.leaf.x;
+    ivec4 L = OCTREE.levels[0];
+    vec3 limit = vec3(OCTREE.volume.xyz) + 1.0;
+    ivec3 a = max(ivec3(floor(clamp(lo, vec3(-1.0), limit))) >> shift, ivec3(0));
+    ivec3 b = min(ivec3(floor(clamp(hi, vec3(-1.0), limit))) >> shift, L.xyz - 1);
+    bool solid = false;
+    for (int z = a.z; z <= b.z; ++z)
+        for (int y = a.y; y <= b.y; ++y)
+            for (int x = a.x; x <= b.x; ++x) solid = solid || octreeCounts[x + L.x * (y + L.y * z)] != 0u;
+    return solid;
+}
+
+// Whether the cone can meet the box: a point p of the box inside the cone lies within
+// |p - o| tan(theta) of the axis, so the axis passes through the box grown by that much.
+bool coneMeetsBox(vec3 o, vec3 d, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
+{
+    vec3 farCorner = max(abs(lo - o), abs(hi - o));
+    float grow = length(farCorner) * tanTheta + 0.01;
+    vec3 t0 = (lo - grow - o) * invD, t1 = (hi + grow - o) * invD;
+    vec3 tn = min(t0, t1), tf = max(t0, t1);
+    return max(max(tn.x, tn.y), max(tn.z, 0.0)) <= min(min(tf.x, tf.y), tf.z);
+}
+
+// The entities whose boxes the tile's cone meets, so its primary rays test those alone instead of
+// each walking the BVH. More than fit: -1, and the rays walk the BVH.
+void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
+{
+    int base = int(tileIndex) * TILE_ENTITY_SLOTS;
+    int found = 0;
+    if (params.entities.x > 0) {
+        vec3 invD = safeInverse(d);
+        int stack[BVH_STACK_SIZE];
+        int top = 0;
+        int link = 0;
+        for (;;) {
+            if (link >= 0) {
+                BvhNode node = bvhNodes[link];
+                bool hit0 = coneMeetsBox(o, d, invD, tanTheta, node.min0.xyz, node.max0.xyz);
+                bool hit1 = coneMeetsBox(o, d, invD, tanTheta, node.min1.xyz, node.max1.xyz);
+                int link0 = floatBitsToInt(node.min0.w), link1 = floatBitsToInt(node.min1.w);
+                if (hit0 && hit1 && top < BVH_STACK_SIZE) stack[top++] = link1;
+                if (hit0 || hit1) {
+                    link = hit0 ? link0 : link1;
+                    continue;
+                }
+            } else {
+                int packed = ~link;
+                int first = packed >> BVH_LEAF_COUNT_BITS;
+                int count = packed & ((1 << BVH_LEAF_COUNT_BITS) - 1);
+                if (found + count > TILE_ENTITY_SLOTS - 1) {
+                    found = -1;
+                    break;
+                }
+                for (int i = 0; i < count; ++i) tileEntities[base + 1 + found + i] = bvhEntities[first + i];
+                found += count;
+            }
+            if (top == 0) break;
+            link = stack[--top];
+        }
+    }
+    tileEntities[base] = found;
+}
+
+
+// Walks the axis through the pyramid from tFrom (starting in `voxel`) to tTo. Returns where it had to
+// stop, or kHuge when it proved the whole segment (or left the grown volume).
+float walkSegment(vec3 o, vec3 d, vec3 invD, float tanTheta, float tFrom, float tTo, ivec3 voxel, inout uint steps)
+{
+    ivec3 size = OCTREE.volume.xyz;
+    int leafShift = OCTREE.leaf.x;
+    int pad = 1 << leafShift;
+    ivec3 lo = ivec3(-pad), hi = size + pad;
+    ivec3 stepDir = ivec3(d.x < 0.0 ? -1 : 1, d.y < 0.0 ? -1 : 1, d.z < 0.0 ? -1 : 1);
+    bvec3 positive = greaterThan(stepDir, ivec3(0));
+    float t = tFrom;
+    int topLevel = OCTREE.volume.w - 1;
+    int level = min(topLevel, OCTREE.leaf.z);
+    uint maxSteps = uint(4 * (size.x + size.y + size.z) + 256);
+    for (uint i = 0u; i < maxSteps; ++i) {
+        steps++;
+        if (t >= tTo) return kHuge; // the segment is proven
+        int shift = leafShift + level;
+        ivec3 cell = voxel >> shift; // arithmetic shift: cell -1 for the padding below 0
+        ivec3 cellMin = cell << shift;
+        ivec3 cellMax = cellMin + ((1 << shift) - 1);
+        vec3 face = vec3(mix(cellMin, cellMax + 1, positive));
+        vec3 tFace = (face - o) * invD;
+        int axis = tFace.x <= tFace.y ? (tFace.x <= tFace.z ? 0 : 2) : (tFace.y <= tFace.z ? 1 : 2);
+        float tOut = max(t, tFace[axis]);
+        // A level's bits answer for the cone only while it is narrower than that level's cells, up
+        // to this cell's far end; further away the walk goes on at coarser levels.
+        float radius = tOut * tanTheta;
+        if (radius >= float(1 << shift) - kMargin) {
+            if (level == topLevel) break;
+            level++;
+            continue;
+        }
+        if (nearSolid(level, cell)) {
+            if (level > 0 && radius < float(1 << (shift - 1)) - kMargin) {
+                level--;
+                continue;
+            }
+            if (level == 0) {
+                // A set leaf only says something solid is within a leaf edge; the cone is usually
+                // much narrower. A few more leaves along the axis, each tested against the leaves
+                // its segment, grown by the cone's radius there, overlaps.
+                for (int k = 0; k < kRefineLeaves; ++k) {
+                    if (anySolidLeaf(min(o + d * t, o + d * tOut) - radius - 0.05, max(o + d * t, o + d * tOut) + radius + 0.05)) break;
+                    steps++;
+                    t = tOut;
+                    ivec3 next = clamp(ivec3(floor(o + d * t)), cellMin, cellMax);
+                    next[axis] = positive[axis] ? cellMax[axis] + 1 : cellMin[axis] - 1;
+                    if (next[axis] < 0 || next[axis] >= size[axis]) break; // the leaf test needs the volume
+                    voxel = next;
+                    cellMin = (voxel >> leafShift) << leafShift;
+                    cellMax = cellMin + (pad - 1);
+                    tFace = (vec3(mix(cellMin, cellMax + 1, positive)) - o) * invD;
+                    axis = tFace.x <= tFace.y ? (tFace.x <= tFace.z ? 0 : 2) : (tFace.y <= tFace.z ? 1 : 2);
+                    tOut = max(t, tFace[axis]);
+                    radius = tOut * tanTheta;
+                }
+            }
+            return t;
+        }
+        t = tOut;
+        ivec3 next = clamp(ivec3(floor(o + d * t)), cellMin, cellMax);
+        next[axis] = positive[axis] ? cellMax[axis] + 1 : cellMin[axis] - 1;
+        if (next[axis] < lo[axis] || next[axis] >= hi[axis]) return kHuge; // left the grown volume: proven
+        // Climb one level at a time: near surfaces the coarse cells' bits are set (their dilation is a
+        // whole coarse cell), and climbing there only to descend again lengthens the walk, whose
+        // longest tile sets the pass's time.
+        uvec3 changed = uvec3(voxel ^ next);
+        int msb = findMSB(changed.x | changed.y | changed.z);
+        level = min(max(level, min(level + 1, msb - leafShift)), topLevel);
+        voxel = next;
+    }
+    return t; // out of steps or past the top level's reach: what was walked holds
+}
+
+shared uint tileStop[64];
+shared uint tileSteps[64];
+
+void main()
+{
+    // kSegments invocations share a tile, each walking one stretch of its axis: the pass's time is its
+    // longest chain of dependent fetches, so shorter walks finish sooner.
+    uint lane = gl_LocalInvocationIndex;
+    uint segment = lane % uint(kSegments), slot = lane / uint(kSegments);
+    ivec2 tiles = (params.image.xy + ivec2(RAYCAST_GROUP_X - 1, RAYCAST_GROUP_Y - 1)) / ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y);
+    uint index = gl_WorkGroupID.x * (64u / uint(kSegments)) + slot;
+    bool valid = index < uint(tiles.x * tiles.y);
+    ivec2 tile = ivec2(int(index) % tiles.x, int(index) / tiles.x);
+    if (segment == 0u) {
+        tileStop[slot] = floatBitsToUint(kHuge);
+        tileSteps[slot] = 0u;
+    }
+    barrier();
+
+    ivec2 p0 = tile * ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y);
+    ivec2 p1 = min(p0 + ivec2(RAYCAST_GROUP_X - 1, RAYCAST_GROUP_Y - 1), params.image.xy - 1);
+    vec3 d00 = pixelDirection(p0), d10 = pixelDirection(ivec2(p1.x, p0.y));
+    vec3 d01 = pixelDirection(ivec2(p0.x, p1.y)), d11 = pixelDirection(p1);
+    vec3 d = normalize(d00 + d10 + d01 + d11);
+    float cosTheta = min(min(dot(d, d00), dot(d, d10)), min(dot(d, d01), dot(d, d11)));
+    // Inflated a little so the per-pixel directions' own rounding stays inside the cone.
+    float tanTheta = sqrt(max(1.0 - cosTheta * cosTheta, 0.0)) / cosTheta * 1.01 + 1e-6;
+
+    vec3 o = params.cameraPosition.xyz;
+    if (valid && kCollectEntities != 0 && segment == 0u) collectTileEntities(index, o, d, tanTheta);
+    ivec3 size = OCTREE.volume.xyz;
+    int pad = 1 << OCTREE.leaf.x;
+    // Up to tLeaf the cone is narrower than a leaf; there the padded leaves cover every point near
+    // the axis, outside the grown volume too.
+    float tLeaf = (float(pad) - kMargin) / tanTheta;
+    float farthest = length(max(abs(o), abs(o - vec3(size))));
+    float proven = tLeaf >= farthest ? kHuge : tLeaf; // what holds where the walk proves nothing more
+
+    // Walk the centre ray over the volume grown by one leaf.
+    vec3 invD = safeInverse(d);
+    ivec3 lo = ivec3(-pad), hi = size + pad;
+    vec3 t0 = (vec3(lo) - o) * invD, t1 = (vec3(hi) - o) * invD;
+    vec3 tNear = min(t0, t1), tFar = max(t0, t1);
+    float tEnter = max(max(tNear.x, tNear.y), tNear.z);
+    float tExit = min(min(tFar.x, tFar.y), tFar.z);
+    bool walks = valid && !(tEnter > tExit || tExit < 0.0 || tEnter >= tLeaf);
+    uint steps = 0u;
+    if (walks) {
+        float tBegin = max(tEnter, 0.0);
+        float stretch = (tExit - tBegin) / float(kSegments);
+        float tFrom = tBegin + stretch * float(segment);
+        float tTo = segment + 1u == uint(kSegments) ? tExit : tBegin + stretch * float(segment + 1u);
+        ivec3 voxel = clamp(ivec3(floor(o + d * tFrom)), lo, hi - 1);
+        if (segment == 0u && tEnter > 0.0) {
+            int axis = tEnter == tNear.x ? 0 : (tEnter == tNear.y ? 1 : 2);
+            voxel[axis] = d[axis] >= 0.0 ? lo[axis] : hi[axis] - 1;
+        }
+        float stop = walkSegment(o, d, invD, tanTheta, tFrom, tTo, voxel, steps);
+        // Distances are non-negative, so their bits order like the floats.
+        if (stop < kHuge) atomicMin(tileStop[slot], floatBitsToUint(stop));
+        atomicAdd(tileSteps[slot], steps);
+    }
+    barrier();
+    if (!valid || segment != 0u) return;
+    BeamStart result;
+    result.steps = tileSteps[slot];
+    float stop = uintBitsToFloat(tileStop[slot]);
+    // A stop in one stretch is preceded only by proven stretches, so the smallest stop holds.
+    // Without one: proven through the grown volume, and beyond while the cone is narrower than a leaf.
+    result.t = stop < kHuge ? stop : (!walks || tExit >= farthest ? (walks ? kHuge : proven) : max(tExit, proven));
+    result.level = stop < kHuge ? 0 : -1;
+    beams[index] = result;
+}

@@ -1,0 +1,11 @@
+// Primary ray directions, shared by the raycaster and the beam pass so both see exactly the same rays.
+// Expects `params` (RenderParams) in a uniform block.
+
+// DESIGN.md camera convention: u, v through the pixel centre, y = 0 is the top row.
+vec3 pixelDirection(ivec2 pixel)
+{
+    ivec2 imageSize = params.image.xy;
+    float u = (float(pixel.x) + 0.5) / float(imageSize.x) * 2.0 - 1.0;
+    float v = 1.0 - (float(pixel.y) + 0.5) / float(imageSize.y) * 2.0;
+    return normalize(params.cameraForward.xyz + u * params.cameraRight.xyz + v * params.cameraUp.xyz);
+}
