@@ -20,6 +20,9 @@ using test::GpuTest;
 
 TEST_F(GpuTest, ImportedLevelSetSphereRendersAsTheAnalyticSphere)
 {
+#ifndef VOXEL_WITH_OPENVDB
+    GTEST_SKIP() << "this build has no OpenVDB import (VOXEL_WITH_OPENVDB=OFF)";
+#endif
     ASSERT_EQ(std::system("command -v vdb_tool > /dev/null 2>&1"), 0) << "vdb_tool (libopenvdb-tools) is required";
     namespace fs = std::filesystem;
     fs::path file = fs::temp_directory_path() / ("voxel-render-sphere-" + std::to_string(::getpid()) + ".vdb");
