@@ -199,6 +199,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         gpu::computeBarrier(cmd);
     }
     timestamps_.write(cmd, 3);
+    lastBeamRan_ = beam;
     lastVariant_ = &raycastVariant(flags, params.image.w, hasEntities);
     lastVariant_->bind(cmd, sets.set.handle());
     vkCmdDispatch(cmd, uint32_t((width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X), uint32_t((height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y), 1);
@@ -223,7 +224,7 @@ FrameTimings Renderer::lastTimings() const
     std::vector<double> ms = timestamps_.readMilliseconds(4);
     FrameTimings t;
     t.raycastMs = ms[1] - ms[0];
-    t.beamMs = ms[3] - ms[0];
+    t.beamMs = lastBeamRan_ ? ms[3] - ms[0] : 0.0;
     t.medianMs = ms[2] - ms[1];
     t.totalMs = ms[2] - ms[0];
     return t;

@@ -77,6 +77,7 @@ private:
     gpu::TimestampQueries timestamps_;
     bool settingsMedian_ = false;
     const gpu::ComputePipeline* lastVariant_ = nullptr;
+    bool lastBeamRan_ = false;
 };
 
 // Host-side heat map colouring: iterations scaled by `scale` (0: by the image's maximum) through a
