@@ -35,8 +35,7 @@ layout(std430, set = 0, binding = 7) readonly buffer OctreeCounts { uint octreeC
 
 #define OCTREE params.octree
 #include "camera_ray.glsl"
-
-const float kHuge = 1e30;
+#include "ray_math.glsl"
 
 // Cell -1 .. dims of a level; anything further out is empty.
 bool nearSolid(int level, ivec3 cell)
@@ -46,11 +45,6 @@ bool nearSolid(int level, ivec3 cell)
     if (any(lessThan(q, ivec3(0))) || any(greaterThanEqual(q, L.dims.xyz))) return false;
     uint word = beamBits[L.dims.w + (q.z * L.dims.y + q.y) * L.rowWords.x + (q.x >> 5)];
     return ((word >> (q.x & 31)) & 1u) != 0u;
-}
-
-vec3 safeInverse(vec3 d)
-{
-    return vec3(d.x != 0.0 ? 1.0 / d.x : kHuge, d.y != 0.0 ? 1.0 / d.y : kHuge, d.z != 0.0 ? 1.0 / d.z : kHuge);
 }
 
 // Whether a leaf overlapping the voxel-space box [lo, hi] holds a solid voxel.

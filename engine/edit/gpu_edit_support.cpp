@@ -35,26 +35,31 @@ void hostReadBarrier(VkCommandBuffer cmd)
                          nullptr, 0, nullptr);
 }
 
-bool ensureHostBuffer(gpu::Context& context, gpu::Buffer& buffer, VkDeviceSize bytes, const char* name)
+namespace {
+
+// Grows `buffer` to a power of two of at least `bytes` (and 256) in the given memory; false if it
+// already fits.
+bool ensureBuffer(gpu::Context& context, gpu::Buffer& buffer, VkDeviceSize bytes, gpu::MemoryUsage memory, const char* name)
 {
     bytes = std::max<VkDeviceSize>(bytes, 256);
     if (buffer && buffer.size() >= bytes) return false;
     VkDeviceSize size = buffer ? buffer.size() : 256;
     while (size < bytes) size *= 2;
     buffer = gpu::Buffer(context, {size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                   gpu::MemoryUsage::HostVisible, name});
+                                   memory, name});
     return true;
+}
+
+} // namespace
+
+bool ensureHostBuffer(gpu::Context& context, gpu::Buffer& buffer, VkDeviceSize bytes, const char* name)
+{
+    return ensureBuffer(context, buffer, bytes, gpu::MemoryUsage::HostVisible, name);
 }
 
 bool ensureDeviceBuffer(gpu::Context& context, gpu::Buffer& buffer, VkDeviceSize bytes, const char* name)
 {
-    bytes = std::max<VkDeviceSize>(bytes, 256);
-    if (buffer && buffer.size() >= bytes) return false;
-    VkDeviceSize size = buffer ? buffer.size() : 256;
-    while (size < bytes) size *= 2;
-    buffer = gpu::Buffer(context, {size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                   gpu::MemoryUsage::DeviceLocal, name});
-    return true;
+    return ensureBuffer(context, buffer, bytes, gpu::MemoryUsage::DeviceLocal, name);
 }
 
 void requireEditFeatures(gpu::Context& context, const char* what)

@@ -63,7 +63,7 @@ uint32_t Renderer::beamSegments() const
 {
     // The beam pass's time is its longest walk on a GPU, so there several invocations share a tile;
     // lavapipe pays for the total work instead.
-    return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 1u : 8u;
+    return onCpuDevice() ? 1u : 8u;
 }
 
 gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities)
@@ -73,7 +73,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
     // Per-device choices measured in docs/benchmarks.md (see raycast.comp).
-    uint32_t gpuDevice = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 0u : 1u;
+    uint32_t gpuDevice = onCpuDevice() ? 0u : 1u;
     variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, gpuDevice,
                                                                           1u - gpuDevice}))});
     return variants_.back().pipeline;
@@ -169,8 +169,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     // The beam passes cost a GPU a nearly fixed 0.1-0.26 ms (their walks are long chains of
     // dependent fetches); on an H100 they paid at 3840x2160 (1.15 against 1.24 ms) but not at
     // 1920x1088 or below. lavapipe pays for work, not latency, and gains at every size.
-    bool cpuDevice = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
-    bool beam = settings.useOctree && settings.beam && (cpuDevice || size_t(width_) * size_t(height_) >= kBeamMinimumGpuPixels);
+    bool beam = settings.useOctree && settings.beam && (onCpuDevice() || size_t(width_) * size_t(height_) >= kBeamMinimumGpuPixels);
     int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
     params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), 0, 0) : glm::ivec4(0);

@@ -59,6 +59,8 @@ private:
     };
     gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities);
     uint32_t beamSegments() const; // invocations per tile in the beam pass
+    // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
+    bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
     std::vector<RaycastVariant> variants_;
     gpu::ComputePipeline raycast_, median_, beamOccupancy_, beamDilation_;
     gpu::ComputePipeline beam_[2]; // without, with the per-tile entity lists
