@@ -11,8 +11,11 @@
 // edge (less a margin for the walk's rounding), the cone has no solid point whose axis point lies in
 // a clear cell, and the walk of c(t), with the raycaster's exit-face DDA, passes every clear cell.
 // It descends into set cells while the cone is narrower than the finer cells, climbs where it grows
-// wider than the current ones, and stops at the first set cell it cannot refine. Every solid point
-// p the tile's rays can reach then has |p - o| >= tau(p) >= the distance it stopped at.
+// wider than the current ones, and at a set cell of level 0 (4^3 voxels) proves the axis stretch
+// through the cell directly: the cone's points over it lie in the stretch's box grown by the radius,
+// so when no solid cell of the occupancy pyramid overlaps that box the walk goes on. It stops at the
+// first set cell it cannot prove. Every solid point p the tile's rays can reach then has
+// |p - o| >= tau(p) >= the distance it stopped at.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "voxel_types.h"
@@ -22,7 +25,10 @@ layout(constant_id = 0) const int kCollectEntities = 0;
 // Invocations per tile (1, 2, 4, 8, ... up to 64), each walking one stretch of the tile's axis.
 layout(constant_id = 1) const int kSegments = 8;
 const float kMargin = 0.1; // voxels, for the walk's rounding
-const int kRefineLeaves = 6;
+// Level-0 cells the walk may prove with exact box tests where their dilated bit is set. Per device:
+// on a GPU the pass lasts as long as its longest walk and stopping at once measured faster (0),
+// lavapipe pays for the pixel iterations the tighter start saves (16).
+layout(constant_id = 2) const int kRefineCells = 16;
 
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
 layout(std140, set = 0, binding = 1) uniform Pyramid { BeamPyramid pyramid; };
@@ -31,7 +37,7 @@ layout(std430, set = 0, binding = 3) writeonly buffer Beams { BeamStart beams[];
 layout(std430, set = 0, binding = 4) readonly buffer BvhNodes { BvhNode bvhNodes[]; };
 layout(std430, set = 0, binding = 5) readonly buffer BvhEntities { int bvhEntities[]; };
 layout(std430, set = 0, binding = 6) writeonly buffer TileEntities { int tileEntities[]; };
-layout(std430, set = 0, binding = 7) readonly buffer OctreeCounts { uint octreeCounts[]; };
+layout(std430, set = 0, binding = 7) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 
 #define OCTREE params.octree
 #include "camera_ray.glsl"
@@ -47,18 +53,38 @@ bool nearSolid(int level, ivec3 cell)
     return ((word >> (q.x & 31)) & 1u) != 0u;
 }
 
-// Whether a leaf overlapping the voxel-space box [lo, hi] holds a solid voxel.
-bool anySolidLeaf(vec3 lo, vec3 hi)
+// Bits of the cells [a, b] (0..3 on each axis) of one 4x4x4 group, as the word's two halves.
+uvec2 groupMask(ivec3 a, ivec3 b)
 {
-    int shift = OCTREE.leaf.x;
-    ivec4 L = OCTREE.levels[0];
+    uint row = ((2u << b.x) - (1u << a.x)) & 15u;
+    uint slice = 0u;
+    for (int y = a.y; y <= b.y; ++y) slice |= row << (4 * y);
+    uvec2 mask = uvec2(0u);
+    for (int z = a.z; z <= b.z; ++z) mask[z >> 1] |= slice << (16 * (z & 1));
+    return mask;
+}
+
+// Whether a 4^3 cell of the occupancy pyramid overlapping the voxel-space box [lo, hi] holds a
+// solid voxel (cells outside the volume are empty). The box spans a few cells, so it is tested a
+// whole word (4^3 cells) at a time.
+bool anySolidCell(vec3 lo, vec3 hi)
+{
+    ivec3 cells = (OCTREE.volume.xyz + 3) >> 2;
     vec3 limit = vec3(OCTREE.volume.xyz) + 1.0;
-    ivec3 a = max(ivec3(floor(clamp(lo, vec3(-1.0), limit))) >> shift, ivec3(0));
-    ivec3 b = min(ivec3(floor(clamp(hi, vec3(-1.0), limit))) >> shift, L.xyz - 1);
+    ivec3 a = max(ivec3(floor(clamp(lo, vec3(-1.0), limit))) >> 2, ivec3(0));
+    ivec3 b = min(ivec3(floor(clamp(hi, vec3(-1.0), limit))) >> 2, cells - 1);
+    if (any(greaterThan(a, b))) return false;
+    ivec4 L = params.occupancy.levels[0];
+    ivec3 ga = a >> 2, gb = b >> 2;
     bool solid = false;
-    for (int z = a.z; z <= b.z; ++z)
-        for (int y = a.y; y <= b.y; ++y)
-            for (int x = a.x; x <= b.x; ++x) solid = solid || octreeCounts[x + L.x * (y + L.y * z)] != 0u;
+    for (int gz = ga.z; gz <= gb.z; ++gz)
+        for (int gy = ga.y; gy <= gb.y; ++gy)
+            for (int gx = ga.x; gx <= gb.x; ++gx) {
+                ivec3 g = ivec3(gx, gy, gz);
+                uvec2 word = occupancyWords[L.w + g.x + L.x * (g.y + L.y * g.z)];
+                uvec2 mask = groupMask(max(a - g * 4, ivec3(0)), min(b - g * 4, ivec3(3)));
+                solid = solid || ((word.x & mask.x) | (word.y & mask.y)) != 0u;
+            }
     return solid;
 }
 
@@ -119,19 +145,19 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
 float walkSegment(vec3 o, vec3 d, vec3 invD, float tanTheta, float tFrom, float tTo, ivec3 voxel, inout uint steps)
 {
     ivec3 size = OCTREE.volume.xyz;
-    int leafShift = OCTREE.leaf.x;
-    int pad = 1 << leafShift;
+    const int pad = 4; // the level-0 cell edge
     ivec3 lo = ivec3(-pad), hi = size + pad;
     ivec3 stepDir = ivec3(d.x < 0.0 ? -1 : 1, d.y < 0.0 ? -1 : 1, d.z < 0.0 ? -1 : 1);
     bvec3 positive = greaterThan(stepDir, ivec3(0));
     float t = tFrom;
-    int topLevel = OCTREE.volume.w - 1;
-    int level = min(topLevel, OCTREE.leaf.z);
+    int topLevel = pyramid.totals.z - 1;
+    int level = min(topLevel, params.occupancy.counts.z);
     uint maxSteps = uint(4 * (size.x + size.y + size.z) + 256);
+    int refined = 0;
     for (uint i = 0u; i < maxSteps; ++i) {
         steps++;
         if (t >= tTo) return kHuge; // the segment is proven
-        int shift = leafShift + level;
+        int shift = 2 + 2 * level;
         ivec3 cell = voxel >> shift; // arithmetic shift: cell -1 for the padding below 0
         ivec3 cellMin = cell << shift;
         ivec3 cellMax = cellMin + ((1 << shift) - 1);
@@ -148,31 +174,18 @@ float walkSegment(vec3 o, vec3 d, vec3 invD, float tanTheta, float tFrom, float 
             continue;
         }
         if (nearSolid(level, cell)) {
-            if (level > 0 && radius < float(1 << (shift - 1)) - kMargin) {
+            if (level > 0 && radius < float(1 << (shift - 2)) - kMargin) {
                 level--;
                 continue;
             }
-            if (level == 0) {
-                // A set leaf only says something solid is within a leaf edge; the cone is usually
-                // much narrower. A few more leaves along the axis, each tested against the leaves
-                // its segment, grown by the cone's radius there, overlaps.
-                for (int k = 0; k < kRefineLeaves; ++k) {
-                    if (anySolidLeaf(min(o + d * t, o + d * tOut) - radius - 0.05, max(o + d * t, o + d * tOut) + radius + 0.05)) break;
-                    steps++;
-                    t = tOut;
-                    ivec3 next = clamp(ivec3(floor(o + d * t)), cellMin, cellMax);
-                    next[axis] = positive[axis] ? cellMax[axis] + 1 : cellMin[axis] - 1;
-                    if (next[axis] < 0 || next[axis] >= size[axis]) break; // the leaf test needs the volume
-                    voxel = next;
-                    cellMin = (voxel >> leafShift) << leafShift;
-                    cellMax = cellMin + (pad - 1);
-                    tFace = (vec3(mix(cellMin, cellMax + 1, positive)) - o) * invD;
-                    axis = tFace.x <= tFace.y ? (tFace.x <= tFace.z ? 0 : 2) : (tFace.y <= tFace.z ? 1 : 2);
-                    tOut = max(t, tFace[axis]);
-                    radius = tOut * tanTheta;
-                }
-            }
-            return t;
+            // Level 0: something solid is within one cell edge, but the cone is usually much narrower.
+            // The walk goes on where the cone's stretch through this cell, grown by its radius,
+            // overlaps no solid cell.
+            if (level > 0 || refined >= kRefineCells) return t;
+            vec3 a = o + d * t, b = o + d * tOut;
+            float grow = radius + 0.05;
+            if (anySolidCell(min(a, b) - grow, max(a, b) + grow)) return t;
+            refined++;
         }
         t = tOut;
         ivec3 next = clamp(ivec3(floor(o + d * t)), cellMin, cellMax);
@@ -183,7 +196,7 @@ float walkSegment(vec3 o, vec3 d, vec3 invD, float tanTheta, float tFrom, float 
         // longest tile sets the pass's time.
         uvec3 changed = uvec3(voxel ^ next);
         int msb = findMSB(changed.x | changed.y | changed.z);
-        level = min(max(level, min(level + 1, msb - leafShift)), topLevel);
+        level = min(max(level, min(level + 1, (msb - 2) >> 1)), topLevel);
         voxel = next;
     }
     return t; // out of steps or past the top level's reach: what was walked holds
@@ -220,14 +233,14 @@ void main()
     vec3 o = params.cameraPosition.xyz;
     if (valid && kCollectEntities != 0 && segment == 0u) collectTileEntities(index, o, d, tanTheta);
     ivec3 size = OCTREE.volume.xyz;
-    int pad = 1 << OCTREE.leaf.x;
-    // Up to tLeaf the cone is narrower than a leaf; there the padded leaves cover every point near
-    // the axis, outside the grown volume too.
+    const int pad = 4; // the level-0 cell edge
+    // Up to tLeaf the cone is narrower than a level-0 cell; there the padded cells cover every point
+    // near the axis, outside the grown volume too.
     float tLeaf = (float(pad) - kMargin) / tanTheta;
     float farthest = length(max(abs(o), abs(o - vec3(size))));
     float proven = tLeaf >= farthest ? kHuge : tLeaf; // what holds where the walk proves nothing more
 
-    // Walk the centre ray over the volume grown by one leaf.
+    // Walk the centre ray over the volume grown by one level-0 cell.
     vec3 invD = safeInverse(d);
     ivec3 lo = ivec3(-pad), hi = size + pad;
     vec3 t0 = (vec3(lo) - o) * invD, t1 = (vec3(hi) - o) * invD;
@@ -257,7 +270,7 @@ void main()
     result.steps = tileSteps[slot];
     float stop = uintBitsToFloat(tileStop[slot]);
     // A stop in one stretch is preceded only by proven stretches, so the smallest stop holds.
-    // Without one: proven through the grown volume, and beyond while the cone is narrower than a leaf.
+    // Without one: proven through the grown volume, and beyond while the cone is narrower than a cell.
     result.t = stop < kHuge ? stop : (!walks || tExit >= farthest ? (walks ? kHuge : proven) : max(tExit, proven));
     result.level = stop < kHuge ? 0 : -1;
     beams[index] = result;

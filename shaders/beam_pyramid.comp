@@ -1,5 +1,5 @@
-// Builds the beam pass's dilated bit pyramid (BeamPyramid in voxel_types.h) from the count octree, in
-// two passes of one invocation per 32-cell word (the pass is a specialization constant):
+// Builds the beam pass's dilated bit pyramid (BeamPyramid in voxel_types.h) from the occupancy
+// pyramid, in two passes of one invocation per 32-cell word (the pass is a specialization constant):
 //   0: occupancy, bit set where the padded cell is inside the volume and holds a solid voxel;
 //   1: dilation, bit set where the cell or one of its 26 neighbours is occupied. Along x this is a
 //      shift of the word and its neighbours' edge bits, along y and z an OR of neighbouring rows.
@@ -11,7 +11,7 @@
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int kPass = 0;
 
-layout(std430, set = 0, binding = 0) readonly buffer OctreeCounts { uint octreeCounts[]; };
+layout(std430, set = 0, binding = 0) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 layout(std140, set = 0, binding = 1) uniform Params { RenderParams params; };
 layout(std140, set = 0, binding = 2) uniform Pyramid { BeamPyramid pyramid; };
 layout(std430, set = 0, binding = 3) buffer Occupied { uint occupied[]; };
@@ -35,14 +35,18 @@ void main()
     int wx = local % L.rowWords.x, y = (local / L.rowWords.x) % L.dims.y, z = local / (L.rowWords.x * L.dims.y);
 
     if (kPass == 0) {
-        ivec4 counts = params.octree.levels[level];
+        ivec4 words = params.occupancy.levels[level];
+        ivec3 cells = L.dims.xyz - 2;
         ivec3 cell = ivec3(wx * 32, y, z) - 1; // padded index q = cell + 1
         uint bits = 0u;
-        if (cell.y >= 0 && cell.y < counts.y && cell.z >= 0 && cell.z < counts.z) {
-            int rowStart = counts.w + counts.x * (cell.y + counts.y * cell.z);
+        if (cell.y >= 0 && cell.y < cells.y && cell.z >= 0 && cell.z < cells.z) {
             for (int i = 0; i < 32; ++i) {
-                int x = cell.x + i;
-                if (x >= 0 && x < counts.x && octreeCounts[rowStart + x] != 0u) bits |= 1u << i;
+                ivec3 c = ivec3(cell.x + i, cell.y, cell.z);
+                if (c.x < 0 || c.x >= cells.x) continue;
+                ivec3 g = c >> 2, in4 = c & 3;
+                uvec2 w = occupancyWords[words.w + g.x + words.x * (g.y + words.y * g.z)];
+                int bit = in4.x | (in4.y << 2) | (in4.z << 4);
+                if ((((bit < 32 ? w.x : w.y) >> (bit & 31)) & 1u) != 0u) bits |= 1u << i;
             }
         }
         occupied[word] = bits;

@@ -106,7 +106,7 @@ bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity,
 // Closest hit (or, with anyHit, the first found) from o along unit d. A secondary ray that leaves a
 // surface passes where it came from: startEntity (-1 world) and the empty cell `start` in that
 // volume's space, so it never re-hits its own voxel. The world is searched from worldStart on (the
-// beam pass proves it empty before), starting at octree level worldLevel (-1: the default);
+// beam pass proves it empty before), starting at occupancy level worldLevel (-1: the default);
 // entities from 0, from the tile's list of candidates when tileList >= 0 (TILE_ENTITY_SLOTS ints in
 // `tileEntities`: a count, -1 for too many, then the entities the tile's cone meets) and through
 // the BVH otherwise.
@@ -114,7 +114,10 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, int worldLevel, int tileLi
                     bool anyHit)
 {
     SceneHit best;
-    best.r = traceVolume(o, d, worldStart, kHuge, secondary && startEntity < 0, start, useOctree, worldLevel);
+    bool inWorld = secondary && startEntity < 0;
+    // The world through its occupancy pyramid; plain mode (no acceleration) by the voxel DDA alone.
+    best.r = useOctree ? traceWorld(o, d, worldStart, kHuge, inWorld, start, worldLevel)
+                       : traceVolume(o, d, worldStart, kHuge, inWorld, start, false, -1);
     best.entity = -1;
     best.steps = best.r.steps;
     best.normal = best.r.hit ? faceNormal(best.r, d) : vec3(0.0);

@@ -36,15 +36,18 @@ layout(std430, set = 0, binding = 9) readonly buffer BvhEntities { int bvhEntiti
 layout(std430, set = 0, binding = 10) readonly buffer EntityVoxels { uint entityVoxels[]; };
 layout(std430, set = 0, binding = 11) readonly buffer EntityCounts { uint entityCounts[]; };
 layout(std430, set = 0, binding = 12) readonly buffer Beams { BeamStart beams[]; };
+layout(std430, set = 0, binding = 15) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 
 #define OCTREE params.octree
+#define OCCUPANCY params.occupancy
 #define WORLD_VOXEL(voxel) (kStorageVoxelReads != 0 ? imageLoad(worldStorage, voxel).r : texelFetch(worldVolume, voxel, 0).r)
-shared ivec4 levelTable[VOXEL_MAX_LEVELS];
-#define OCTREE_LEVEL(level) (kSharedLevelTable != 0 ? levelTable[level] : params.octree.levels[level])
+shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
+#define OCCUPANCY_LEVEL(level) (kSharedLevelTable != 0 ? levelTable[level] : params.occupancy.levels[level])
 #define ENTITY_COUNT (kHasEntities != 0 ? params.entities.x : 0)
 #define BVH_NODE_COUNT params.entities.y
 
 #include "traversal.glsl"
+#include "world_traversal.glsl"
 #include "camera_ray.glsl"
 #include "entity_traversal.glsl"
 
@@ -57,7 +60,7 @@ vec3 skyColor(vec3 d)
 void main()
 {
     if (kSharedLevelTable != 0) {
-        if (gl_LocalInvocationIndex < VOXEL_MAX_LEVELS) levelTable[gl_LocalInvocationIndex] = params.octree.levels[gl_LocalInvocationIndex];
+        if (gl_LocalInvocationIndex < OCCUPANCY_MAX_LEVELS) levelTable[gl_LocalInvocationIndex] = params.occupancy.levels[gl_LocalInvocationIndex];
         barrier();
     }
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);

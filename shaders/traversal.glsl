@@ -23,6 +23,47 @@ struct TraceResult {
 
 #include "ray_math.glsl"
 
+TraceResult noHit()
+{
+    TraceResult r;
+    r.hit = false;
+    r.t = kHuge;
+    r.voxel = ivec3(0);
+    r.previous = ivec3(-1);
+    r.axis = -1;
+    r.material = 0u;
+    r.steps = 0u;
+    return r;
+}
+
+// Where a trace of a volume [0, size) begins: in `start` for rays that start inside (callers pass the
+// empty cell next to a hit face), otherwise where the ray enters the volume at or after t, the voxel
+// forced onto the entry face (axis: its axis, -1 if the ray starts inside the volume). Clips tEnd to
+// the exit. False when the ray misses.
+bool beginTrace(vec3 o, vec3 d, vec3 invD, ivec3 size, bool startInside, ivec3 start, inout float t, inout float tEnd, out ivec3 voxel,
+                out int axis)
+{
+    axis = -1;
+    if (startInside) {
+        voxel = start;
+        return all(greaterThanEqual(voxel, ivec3(0))) && all(lessThan(voxel, size));
+    }
+    vec3 t0 = (vec3(0.0) - o) * invD;
+    vec3 t1 = (vec3(size) - o) * invD;
+    vec3 tNear = min(t0, t1), tFar = max(t0, t1);
+    float tEnter = max(max(tNear.x, tNear.y), tNear.z);
+    float tExit = min(min(tFar.x, tFar.y), tFar.z);
+    if (tEnter > tExit || tExit < t) return false;
+    if (tEnter > t) {
+        t = tEnter;
+        axis = tEnter == tNear.x ? 0 : (tEnter == tNear.y ? 1 : 2);
+    }
+    tEnd = min(tEnd, tExit);
+    voxel = clamp(ivec3(floor(o + d * t)), ivec3(0), size - 1);
+    if (axis >= 0) voxel[axis] = d[axis] < 0.0 ? size[axis] - 1 : 0;
+    return true;
+}
+
 // The hit on entering solid `voxel` across `axis` (-1: the ray started in it); `previous` is the
 // empty cell it came from.
 TraceResult solidHit(TraceResult r, float t, ivec3 voxel, int axis, ivec3 stepDir, uint material)

@@ -18,40 +18,15 @@
 TraceResult TRACE_FUNCTION(vec3 o, vec3 d, float tStart, float tEnd, bool startInside, ivec3 start, bool useOctree, int startLevel TRACE_EXTRA_PARAMS)
 {
     ivec3 size = TRACE_SIZE;
-    TraceResult r;
-    r.hit = false;
-    r.t = kHuge;
-    r.voxel = ivec3(0);
-    r.previous = ivec3(-1);
-    r.axis = -1;
-    r.material = 0u;
-    r.steps = 0u;
-
+    TraceResult r = noHit();
     vec3 invD = safeInverse(d);
     ivec3 stepDir = ivec3(d.x < 0.0 ? -1 : 1, d.y < 0.0 ? -1 : 1, d.z < 0.0 ? -1 : 1);
     bvec3 positive = greaterThan(stepDir, ivec3(0));
 
     float t = tStart;
     ivec3 voxel;
-    int axis = -1;
-    if (startInside) {
-        voxel = start;
-        if (any(lessThan(voxel, ivec3(0))) || any(greaterThanEqual(voxel, size))) return r;
-    } else {
-        vec3 t0 = (vec3(0.0) - o) * invD;
-        vec3 t1 = (vec3(size) - o) * invD;
-        vec3 tNear = min(t0, t1), tFar = max(t0, t1);
-        float tEnter = max(max(tNear.x, tNear.y), tNear.z);
-        float tExit = min(min(tFar.x, tFar.y), tFar.z);
-        if (tEnter > tExit || tExit < tStart) return r;
-        if (tEnter > tStart) {
-            t = tEnter;
-            axis = tEnter == tNear.x ? 0 : (tEnter == tNear.y ? 1 : 2);
-        }
-        tEnd = min(tEnd, tExit);
-        voxel = clamp(ivec3(floor(o + d * t)), ivec3(0), size - 1);
-        if (axis >= 0) voxel[axis] = positive[axis] ? 0 : size[axis] - 1;
-    }
+    int axis;
+    if (!beginTrace(o, d, invD, size, startInside, start, t, tEnd, voxel, axis)) return r;
     int topLevel = TRACE_LEVELS - 1;
     // Rays start at a middle level (a setting): testing the few top cells, which hold nearly
     // everything, on every ray costs more than the climb rule spends regaining them in open space.

@@ -30,6 +30,7 @@
 #include "shaders/edit_double_check_comp.h"
 #include "voxel/count_octree.h"
 #include "voxel/edit_command.h"
+#include "voxel/occupancy_pyramid.h"
 
 namespace voxel {
 namespace {
@@ -127,6 +128,10 @@ void expectWorldMatches(GpuWorld& world, const VoxelVolume& reference, const std
     recount.build(gpu);
     std::vector<uint32_t> counts = world.downloadCounts();
     EXPECT_EQ(firstCountMismatch(counts, recount.counts()), -1) << where << ": octree count differs from a recount";
+    // The occupancy pyramid follows: the edits marked the voxels changed, so this rebuilds it (a
+    // missed mark leaves the pyramid of the voxels of the previous check).
+    world.context().submitAndWait([&](VkCommandBuffer cmd) { world.recordOccupancyUpdate(cmd); });
+    EXPECT_TRUE(world.downloadOccupancy() == buildOccupancyPyramid(gpu)) << where << ": occupancy pyramid differs from a rebuild";
 }
 
 void runRandomSequence(gpu::Context& context, glm::ivec3 size, int leaf, int edits, bool nasty, bool forceExact, uint32_t seed)

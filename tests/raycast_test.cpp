@@ -7,10 +7,13 @@
 
 #include "depth_compare.h"
 #include "gpu_test_support.h"
+#include "edit/gpu_editor.h"
 #include "render/cpu_raycaster.h"
 #include "render/gpu_world.h"
 #include "render/renderer.h"
 #include "voxel/count_octree.h"
+#include "voxel/edit_command.h"
+#include "voxel/shapes.h"
 
 namespace voxel {
 namespace {
@@ -194,6 +197,46 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
     }
     EXPECT_LE(double(totalBad), 0.0005 * double(totalPixels)) << totalBad << " of " << totalPixels;
     EXPECT_LT(stepsWith, stepsWithout); // the heat map counts the beam's steps too
+}
+
+// The occupancy and beam pyramids are rebuilt only when the voxels changed: a renderer that keeps
+// rendering one world must see every edit, GPU edits and uploads alike, on its next frame.
+TEST_F(GpuTest, EditsBetweenFramesShowOnTheNextFrame)
+{
+    std::mt19937 rng(99);
+    glm::ivec3 size(72, 48, 64);
+    VoxelVolume volume = randomScene(rng, size);
+    GpuWorld world(context(), {size, 8, true});
+    world.upload(volume);
+    world.uploadPalette(Palette{});
+    GpuEditor editor(context(), world);
+    const int w = 80, h = 56;
+    Renderer renderer(context(), w, h);
+    RenderSettings s;
+    s.width = w;
+    s.height = h;
+    Camera camera;
+    camera.position = glm::vec3(-30.0f, 70.0f, -40.0f);
+    camera.lookAt = glm::vec3(size) * 0.5f;
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int frame = 0; frame < 6; ++frame) {
+        renderer.render(world, camera, s);
+        std::vector<double> reference = referenceDepth(volume, camera, w, h);
+        EXPECT_LE(depthMismatches(renderer.readDepth(), reference), 2u) << "frame " << frame;
+        // Alternately carve what the camera sees and fill free space in front of it.
+        glm::vec3 centre(u(rng) * size.x, u(rng) * size.y, u(rng) * size.z);
+        EditCommand edit = sphereEdit(frame % 2 ? EditOp::FillSphere : EditOp::CarveSphere, centre, 6.0f + 6.0f * u(rng), 5);
+        if (frame == 3) {
+            VoxelVolume box = makeBoxVolume({6, 6, 6}, 7);
+            editor.uploadRegion({10, 10, 10}, box);
+            for (int z = 10; z < 16; ++z)
+                for (int y = 10; y < 16; ++y)
+                    for (int x = 10; x < 16; ++x) volume.set({x, y, z}, 7);
+        } else {
+            editor.apply(std::span<const EditCommand>(&edit, 1));
+            applyEdit(volume, edit);
+        }
+    }
 }
 
 TEST_F(GpuTest, LeafSizesGiveTheSameImage)

@@ -130,7 +130,7 @@ TEST(SceneFile, EmptyObjectGivesDefaults)
     EXPECT_TRUE(scene.entities.empty());
     EXPECT_TRUE(scene.edits.empty());
     EXPECT_EQ(scene.render.width, defaults.render.width);
-    EXPECT_EQ(scene.render.leafSize, 8);
+    EXPECT_EQ(scene.render.leafSize, 32);
     EXPECT_FLOAT_EQ(scene.physics.voxelSizeM, 0.1f);
 }
 

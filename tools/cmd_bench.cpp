@@ -54,7 +54,8 @@ Camera thesisCamera(int worldSize)
     return c;
 }
 
-// The bench world: the thesis scene at n^3 on the GPU (leaf 8), grey with mirror material 3.
+// The bench world: the thesis scene at n^3 on the GPU (count-octree leaves of 32^3, the thesis's and
+// the scene file's default; the renderer walks the occupancy pyramid), grey with mirror material 3.
 std::unique_ptr<GpuWorld> thesisWorld(gpu::Context& context, int n)
 {
     VoxelVolume world({n, n, n});
@@ -62,7 +63,7 @@ std::unique_ptr<GpuWorld> thesisWorld(gpu::Context& context, int n)
     Palette palette;
     for (auto& m : palette.materials) m.color = glm::vec3(0.7f);
     palette.materials[3].reflect = 0.8f;
-    auto gpuWorld = std::make_unique<GpuWorld>(context, GpuWorldDesc{world.size(), 8, false});
+    auto gpuWorld = std::make_unique<GpuWorld>(context, GpuWorldDesc{world.size(), 32, false});
     gpuWorld->upload(world);
     gpuWorld->uploadPalette(palette);
     return gpuWorld;
@@ -76,10 +77,12 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
 
     size_t volumeBytes = size_t(n) * size_t(n) * size_t(n);
     rows.push_back({"memory", "octree overhead", 100.0 * double(gpuWorld.octreeCounts().size()) / double(volumeBytes), "%",
-                    concat(n, "^3 world, leaf 8, ", gpuWorld.octreeCounts().size(), " bytes of counts")});
-    GpuWorld doubled(context, {glm::ivec3(n), 8, true});
-    rows.push_back({"memory", "device bytes per voxel (old+new+octree)", double(doubled.deviceBytes()) / double(volumeBytes), "B/voxel",
-                    concat(n, "^3 world")});
+                    concat(n, "^3 world, leaf ", gpuWorld.layout().leafSize(), ", ", gpuWorld.octreeCounts().size(), " bytes of counts")});
+    rows.push_back({"memory", "occupancy pyramid overhead", 100.0 * double(gpuWorld.occupancyWords().size()) / double(volumeBytes), "%",
+                    concat(n, "^3 world, ", gpuWorld.occupancyWords().size(), " bytes of 64-bit masks")});
+    GpuWorld doubled(context, {glm::ivec3(n), gpuWorld.layout().leafSize(), true});
+    rows.push_back({"memory", "device bytes per voxel", double(doubled.deviceBytes()) / double(volumeBytes), "B/voxel",
+                    concat(n, "^3 world: old + new volumes, count octree, occupancy pyramid")});
 
     // "without beam" is the octree mode with the beam pre-pass off, for the pre-pass's own share (the
     // other octree rows run it where the renderer judges it pays).
@@ -123,6 +126,20 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
                                    median(beamMs) > 0.0 ? concat("beam passes ", median(beamMs), " ms; ") : std::string(), "thesis scene ", n, "^3; median of ", frames,
                                    mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
         }
+        if (size != sizes.back()) continue;
+        // What a frame after an edit pays on top: the structures derived from the voxels and counts
+        // (occupancy pyramid, then the beam pyramid from it) are rebuilt once.
+        RenderSettings s;
+        s.width = size.x;
+        s.height = size.y;
+        s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
+        std::vector<double> rebuild;
+        for (int f = 0; f < frames; ++f) {
+            gpuWorld.markVoxelsChanged();
+            rebuild.push_back(renderer.render(gpuWorld, camera, s).rebuildMs);
+        }
+        rows.push_back({"render", "rebuild after an edit", median(rebuild), "ms",
+                        concat("occupancy pyramid from the voxels, beam pyramid from it; thesis scene ", n, "^3; median of ", frames)});
     }
 }
 

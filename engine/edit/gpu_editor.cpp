@@ -226,6 +226,7 @@ void GpuEditor::recordBatch(VkCommandBuffer cmd, std::span<const EditCommand> ed
     if (activity_) flags |= EDIT_FLAG_MARK_ACTIVE;
     if (forceExact_) flags |= EDIT_FLAG_FORCE_EXACT;
     EditPush push{glm::ivec4(brickGrid_, flags), glm::uvec4(brickCount, 0u, 0u, 0u)};
+    world_.markVoxelsChanged();
     gpu::computeBarrier(cmd);
     pipeline_.bind(cmd, slot.sets[size_t(parity)].handle());
     pipeline_.pushConstants(cmd, &push, sizeof(push));

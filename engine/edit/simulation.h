@@ -28,7 +28,7 @@ struct FrameReport {
 struct SimulationDesc {
     VoxelVolume world;
     Palette palette;
-    int leafSize = 8;
+    int leafSize = 32;
     std::vector<EditDesc> edits;
     std::string name = "world"; // for error messages, e.g. the scene file's name
 };

@@ -60,7 +60,7 @@ struct RenderDesc {
     int reflections = 1;        // mirror bounce count
     bool medianFilter = false;
     bool useOctree = true;      // false: the thesis's plain traversal (Table 5.1)
-    int leafSize = 8;           // finest count-octree node edge (power of two, 4..64)
+    int leafSize = 32;          // finest count-octree node edge (power of two, 4..64), the thesis's 32
 };
 
 struct PhysicsDesc {

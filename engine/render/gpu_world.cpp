@@ -1,13 +1,17 @@
 // GpuWorld: allocation, uploads and the GPU octree build.
 #include "render/gpu_world.h"
 
+#include <algorithm>
+
 #include "core/error.h"
 #include "core/log.h"
+#include "shaders/occupancy_build_comp.h"
 #include "shaders/octree_build_comp.h"
 
 namespace voxel {
 
-GpuWorld::GpuWorld(gpu::Context& context, const GpuWorldDesc& desc) : context_(context), layout_(desc.size, desc.leafSize)
+GpuWorld::GpuWorld(gpu::Context& context, const GpuWorldDesc& desc)
+    : context_(context), layout_(desc.size, desc.leafSize), occupancyLayout_(desc.size)
 {
     checkVolumeSize(desc.size, "world");
     uint32_t limit = context.properties().limits.maxImageDimension3D;
@@ -36,6 +40,51 @@ GpuWorld::GpuWorld(gpu::Context& context, const GpuWorldDesc& desc) : context_(c
         buildSets_[size_t(i)] = gpu::DescriptorSet(context, buildPipeline_);
         buildSets_[size_t(i)].bind(0, volumes_[size_t(i)]).bind(1, counts_).bind(2, infoBuffer_);
     }
+
+    occupancyWords_ = gpu::Buffer(context, {occupancyLayout_.totalWords() * sizeof(uint64_t)});
+    gpu::OccupancyInfo occupancy = occupancyInfo();
+    occupancyInfo_ = gpu::Buffer(context, {sizeof(occupancy), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryUsage::HostVisible, "occupancy info"});
+    occupancyInfo_.upload(&occupancy, sizeof(occupancy));
+    occupancyPipeline_ = gpu::ComputePipeline(context, {spirv_occupancy_build,
+                                                        {VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                                        sizeof(int32_t), "occupancy build"});
+    for (int i = 0; i < 2; ++i) {
+        if (!volumes_[size_t(i)]) continue;
+        occupancySets_[size_t(i)] = gpu::DescriptorSet(context, occupancyPipeline_);
+        occupancySets_[size_t(i)].bind(0, volumes_[size_t(i)]).bind(1, occupancyInfo_).bind(2, occupancyWords_);
+    }
+}
+
+gpu::OccupancyInfo GpuWorld::occupancyInfo() const
+{
+    gpu::OccupancyInfo info{};
+    const OccupancyLayout& L = occupancyLayout_;
+    for (int k = 0; k < L.levelCount(); ++k) info.levels[k] = glm::ivec4(L.wordDims(k), int(L.firstWord(k)));
+    // Rays start one level below the top: its one word is tested by every ray, and the climb rule
+    // gets back there in open space anyway.
+    info.counts = glm::ivec4(L.levelCount(), int(L.totalWords()), std::max(0, L.levelCount() - 2), 0);
+    return info;
+}
+
+void GpuWorld::recordOccupancyUpdate(VkCommandBuffer cmd)
+{
+    if (!occupancyStale()) return;
+    occupancyVersion_ = version_;
+    occupancyImage_ = currentIndex_;
+    gpu::computeBarrier(cmd);
+    occupancyPipeline_.bind(cmd, occupancySets_[size_t(currentIndex_)].handle());
+    for (int level = 0; level < occupancyLayout_.levelCount(); ++level) {
+        occupancyPipeline_.pushConstants(cmd, &level, sizeof(level));
+        if (level == 0) {
+            glm::ivec3 groups = occupancyLayout_.wordDims(0);
+            vkCmdDispatch(cmd, uint32_t(groups.x), uint32_t(groups.y), uint32_t(groups.z));
+        } else {
+            glm::ivec3 w = occupancyLayout_.wordDims(level);
+            uint32_t words = uint32_t(w.x * w.y * w.z);
+            vkCmdDispatch(cmd, (words + OCCUPANCY_BUILD_GROUP - 1) / OCCUPANCY_BUILD_GROUP, 1, 1);
+        }
+        gpu::computeBarrier(cmd);
+    }
 }
 
 gpu::OctreeInfo GpuWorld::octreeInfo() const
@@ -52,6 +101,7 @@ void GpuWorld::upload(const VoxelVolume& volume)
     require(volume.size() == size(), "world upload: volume size does not match the GPU world");
     for (auto& image : volumes_)
         if (image) image.upload(volume.data().data(), volume.data().size());
+    markVoxelsChanged();
     buildOctree();
 }
 
@@ -86,7 +136,7 @@ VoxelVolume GpuWorld::downloadVolume()
 
 size_t GpuWorld::deviceBytes() const
 {
-    size_t bytes = counts_.size();
+    size_t bytes = counts_.size() + occupancyWords_.size();
     for (auto& image : volumes_)
         if (image) bytes += image.memorySize();
     return bytes;

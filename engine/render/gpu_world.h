@@ -1,11 +1,13 @@
 // The world on the GPU: the voxel volume as r8ui 3D images (old/new for passes that move voxels;
-// the renderer reads `current`), its count octree as one storage buffer, and the palette.
+// the renderer reads `current`), its count octree as one storage buffer, the occupancy pyramid the
+// raycaster traverses, and the palette.
 #pragma once
 #include <array>
 #include <memory>
 
 #include "gpu/resources.h"
 #include "voxel/count_octree.h"
+#include "voxel/occupancy_pyramid.h"
 #include "voxel/volume.h"
 #include "voxel_types.h"
 
@@ -13,7 +15,7 @@ namespace voxel {
 
 struct GpuWorldDesc {
     glm::ivec3 size{128};
-    int leafSize = 8;
+    int leafSize = 32; // the count octree's; the raycaster walks the occupancy pyramid
     bool doubleBuffered = true; // allocate the second (`new`) volume image
 };
 
@@ -30,8 +32,26 @@ public:
     gpu::Image& current() { return volumes_[currentIndex_]; }
     gpu::Image& next() { return volumes_[1 - currentIndex_]; }
     bool doubleBuffered() const { return bool(volumes_[1]); }
-    void swap() { currentIndex_ = 1 - currentIndex_; }
+    void swap()
+    {
+        currentIndex_ = 1 - currentIndex_;
+        markVoxelsChanged();
+    }
     gpu::Buffer& octreeCounts() { return counts_; }
+
+    // Every pass that writes the voxels says so (uploads, edits and swaps do it here), so structures
+    // derived from them, the occupancy pyramid and the renderer's beam pyramid, know to rebuild.
+    void markVoxelsChanged() { ++version_; }
+    uint64_t version() const { return version_; }
+
+    // The occupancy pyramid of the current volume (voxel_types.h): rebuilt by
+    // recordOccupancyUpdate when the voxels changed since its last build, a no-op otherwise.
+    const OccupancyLayout& occupancyLayout() const { return occupancyLayout_; }
+    gpu::OccupancyInfo occupancyInfo() const;
+    gpu::Buffer& occupancyWords() { return occupancyWords_; }
+    void recordOccupancyUpdate(VkCommandBuffer cmd);
+    bool occupancyStale() const { return occupancyVersion_ != version_ || occupancyImage_ != currentIndex_; }
+    std::vector<uint64_t> downloadOccupancy() const { return occupancyWords_.downloadAll<uint64_t>(); }
     gpu::Buffer& palette() { return palette_; }
 
     // Uploads voxels into the current volume (and the next one when double buffered) and rebuilds the
@@ -45,7 +65,7 @@ public:
     VoxelVolume downloadVolume();
     std::vector<uint32_t> downloadCounts() const { return counts_.downloadAll<uint32_t>(); }
 
-    // Device memory of the volumes and the octree, per voxel of the world.
+    // Device memory of the volumes, the octree and the occupancy pyramid.
     size_t deviceBytes() const;
 
     gpu::Context& context() { return context_; }
@@ -61,6 +81,13 @@ private:
     gpu::Buffer infoBuffer_;
     gpu::ComputePipeline buildPipeline_;
     std::array<gpu::DescriptorSet, 2> buildSets_;
+    uint64_t version_ = 1;
+    OccupancyLayout occupancyLayout_;
+    gpu::Buffer occupancyWords_, occupancyInfo_;
+    gpu::ComputePipeline occupancyPipeline_;
+    std::array<gpu::DescriptorSet, 2> occupancySets_;
+    uint64_t occupancyVersion_ = 0; // version_ the pyramid was built from; 0: never
+    int occupancyImage_ = -1;       // and the image it was built from
 };
 
 } // namespace voxel

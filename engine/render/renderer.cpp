@@ -15,7 +15,7 @@ namespace voxel {
 namespace {
 
 // Image size from which GPUs run the beam pre-pass (see record()).
-constexpr size_t kBeamMinimumGpuPixels = 3'000'000;
+constexpr size_t kBeamMinimumGpuPixels = 500'000;
 
 gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
 {
@@ -24,26 +24,27 @@ gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            0,
                            "raycast",
                            std::move(specialization)};
     return desc;
 }
 
-// Level table of the beam pass's bit pyramid: every octree level padded by one cell on each side.
-gpu::BeamPyramid beamPyramid(const gpu::OctreeInfo& octree)
+// Level table of the beam pass's bit pyramid: every occupancy level padded by one cell on each side.
+gpu::BeamPyramid beamPyramid(const OccupancyLayout& occupancy)
 {
     gpu::BeamPyramid pyramid{};
     int words = 0;
-    for (int level = 0; level < octree.volume.w; ++level) {
-        glm::ivec3 padded = glm::ivec3(octree.levels[level]) + 2;
+    for (int level = 0; level < occupancy.levelCount(); ++level) {
+        glm::ivec3 padded = occupancy.cellDims(level) + 2;
         int rowWords = (padded.x + 31) / 32;
         pyramid.levels[level].dims = glm::ivec4(padded, words);
         pyramid.levels[level].rowWords = glm::ivec4(rowWords, 0, 0, 0);
         words += rowWords * padded.y * padded.z;
     }
-    pyramid.totals = glm::ivec4(0, words, octree.volume.w, 0);
+    pyramid.totals = glm::ivec4(0, words, occupancy.levelCount(), 0);
     return pyramid;
 }
 
@@ -80,7 +81,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
 }
 
 Renderer::Renderer(gpu::Context& context, int width, int height)
-    : context_(context), width_(width), height_(height), timestamps_(context, 4)
+    : context_(context), width_(width), height_(height), timestamps_(context, 5)
 {
     require(width > 0 && height > 0 && width <= 16384 && height <= 16384,
             concat("render: image size ", width, "x", height, " out of range 1..16384"));
@@ -107,7 +108,7 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                                                         0,
                                                         "beam",
-                                                        {collect, beamSegments()}});
+                                                        {collect, beamSegments(), onCpuDevice() ? 16u : 0u}});
     beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
     beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
     median_ = gpu::ComputePipeline(context, {spirv_median, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}, 0, "median"});
@@ -128,24 +129,24 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
     bound.set = gpu::DescriptorSet(context_, raycast_);
     bound.set.bind(0, world.current()).bind(1, world.octreeCounts()).bind(2, params_).bind(3, world.palette())
         .bind(4, color_).bind(5, depth_).bind(6, heat_).bind(12, beams_)
-        .bind(13, world.current()).bind(14, tileEntities_);
+        .bind(13, world.current()).bind(14, tileEntities_).bind(15, world.occupancyWords());
     if (entities)
         bound.set.bind(7, entities->records()).bind(8, entities->bvhNodes()).bind(9, entities->bvhEntities())
             .bind(10, entities->voxels()).bind(11, entities->counts());
     else
         for (uint32_t b = 7; b <= 11; ++b) bound.set.bind(b, noEntities_);
-    bound.pyramid = beamPyramid(world.octreeInfo());
+    bound.pyramid = beamPyramid(world.occupancyLayout());
     bound.pyramidInfo = gpu::Buffer(context_, {sizeof(gpu::BeamPyramid), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryUsage::HostVisible, "beam pyramid"});
     bound.pyramidInfo.upload(&bound.pyramid, sizeof(bound.pyramid));
     size_t words = size_t(std::max(1, bound.pyramid.totals.y));
     bound.pyramidOccupied = gpu::Buffer(context_, {words * sizeof(uint32_t)});
     bound.pyramidBits = gpu::Buffer(context_, {words * sizeof(uint32_t)});
     bound.pyramidSet = gpu::DescriptorSet(context_, beamOccupancy_);
-    bound.pyramidSet.bind(0, world.octreeCounts()).bind(1, params_).bind(2, bound.pyramidInfo).bind(3, bound.pyramidOccupied)
+    bound.pyramidSet.bind(0, world.occupancyWords()).bind(1, params_).bind(2, bound.pyramidInfo).bind(3, bound.pyramidOccupied)
         .bind(4, bound.pyramidBits);
     bound.beamSet = gpu::DescriptorSet(context_, beam_[0]);
     bound.beamSet.bind(0, params_).bind(1, bound.pyramidInfo).bind(2, bound.pyramidBits).bind(3, beams_).bind(6, tileEntities_)
-        .bind(7, world.octreeCounts());
+        .bind(7, world.occupancyWords());
     if (entities)
         bound.beamSet.bind(4, entities->bvhNodes()).bind(5, entities->bvhEntities());
     else
@@ -166,14 +167,16 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     params.cameraUp = glm::vec4(glm::vec3(basis.up * basis.tanHalfFov), 0.0f);
     params.sunDirection = glm::vec4(glm::normalize(settings.sunDirection), 0.0f);
     params.skyColor = glm::vec4(0.38f, 0.58f, 0.86f, settings.ambient);
-    // The beam passes cost a GPU a nearly fixed 0.1-0.26 ms (their walks are long chains of
-    // dependent fetches); on an H100 they paid at 3840x2160 (1.15 against 1.24 ms) but not at
-    // 1920x1088 or below. lavapipe pays for work, not latency, and gains at every size.
+    // The beam pass costs a GPU 0.03-0.14 ms, set by its longest walk (a chain of dependent
+    // fetches); on an H100 it paid from 1088x720 up (0.242 against 0.257 ms; 4K 0.76 against 1.08)
+    // but not at 720x416 (0.189 against 0.174). lavapipe pays for work, not latency, and gains at
+    // every size.
     bool beam = settings.useOctree && settings.beam && (onCpuDevice() || size_t(width_) * size_t(height_) >= kBeamMinimumGpuPixels);
     int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
     params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), 0, 0) : glm::ivec4(0);
     params.octree = world.octreeInfo();
+    params.occupancy = world.occupancyInfo();
     // The parameters are host-visible and written before the submit; one frame in flight at a time.
     params_.upload(&params, sizeof(params));
     settingsMedian_ = settings.medianFilter;
@@ -182,9 +185,13 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     timestamps_.write(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
     bool hasEntities = entities && entities->entityCount() > 0;
     BoundSet& sets = setsFor(world, entities);
-    if (beam) {
-        int tilesX = (width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X, tilesY = (height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y;
-        // The pyramid follows the counts, which edits change between frames: rebuilt every frame.
+    // Structures derived from the voxels and counts follow them only when they changed.
+    uint64_t rebuildsBefore = rebuilds_;
+    if (world.occupancyStale()) ++rebuilds_;
+    world.recordOccupancyUpdate(cmd);
+    if (beam && sets.pyramidVersion != world.version()) {
+        sets.pyramidVersion = world.version();
+        ++rebuilds_;
         uint32_t wordGroups = uint32_t((sets.pyramid.totals.y + 63) / 64);
         beamOccupancy_.bind(cmd, sets.pyramidSet.handle());
         vkCmdDispatch(cmd, wordGroups, 1, 1);
@@ -192,6 +199,11 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         beamDilation_.bind(cmd, sets.pyramidSet.handle()); // same layout, so the same set
         vkCmdDispatch(cmd, wordGroups, 1, 1);
         gpu::computeBarrier(cmd);
+    }
+    lastRebuilt_ = rebuilds_ != rebuildsBefore;
+    timestamps_.write(cmd, 4);
+    if (beam) {
+        int tilesX = (width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X, tilesY = (height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y;
         beam_[hasEntities ? 1 : 0].bind(cmd, sets.beamSet.handle());
         uint32_t tilesPerGroup = 64u / beamSegments();
         vkCmdDispatch(cmd, (uint32_t(tilesX * tilesY) + tilesPerGroup - 1) / tilesPerGroup, 1, 1);
@@ -220,10 +232,12 @@ FrameTimings Renderer::render(GpuWorld& world, const GpuEntityPool* entities, co
 
 FrameTimings Renderer::lastTimings() const
 {
-    std::vector<double> ms = timestamps_.readMilliseconds(4);
+    std::vector<double> ms = timestamps_.readMilliseconds(5);
     FrameTimings t;
-    t.raycastMs = ms[1] - ms[0];
-    t.beamMs = lastBeamRan_ ? ms[3] - ms[0] : 0.0;
+    // Slots: 0 frame start, 4 after the rebuilds, 3 after the beam, 1 after the raycast, 2 the end.
+    t.rebuildMs = lastRebuilt_ ? ms[4] - ms[0] : 0.0;
+    t.raycastMs = ms[1] - ms[4];
+    t.beamMs = lastBeamRan_ ? ms[3] - ms[4] : 0.0;
     t.medianMs = ms[2] - ms[1];
     t.totalMs = ms[2] - ms[0];
     return t;

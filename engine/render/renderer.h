@@ -11,8 +11,9 @@
 namespace voxel {
 
 struct FrameTimings {
-    double raycastMs = 0.0; // the beam passes and the raycast
-    double beamMs = 0.0;    // of which the beam passes (pyramid, tile starts and entity lists)
+    double rebuildMs = 0.0; // structures derived from the voxels, rebuilt when they changed (0: not this frame)
+    double raycastMs = 0.0; // the beam pass and the raycast
+    double beamMs = 0.0;    // of which the beam pass (tile starts and entity lists)
     double medianMs = 0.0;
     double totalMs = 0.0;
 };
@@ -74,12 +75,15 @@ private:
         // The beam pass's dilated bit pyramid of this world (BeamPyramid in voxel_types.h).
         gpu::BeamPyramid pyramid{};
         gpu::Buffer pyramidInfo, pyramidOccupied, pyramidBits;
+        uint64_t pyramidVersion = 0; // GpuWorld::version() the pyramid was built from
     };
     std::vector<BoundSet> sets_;
     gpu::TimestampQueries timestamps_;
     bool settingsMedian_ = false;
     const gpu::ComputePipeline* lastVariant_ = nullptr;
     bool lastBeamRan_ = false;
+    bool lastRebuilt_ = false;
+    uint64_t rebuilds_ = 0;
 };
 
 // Host-side heat map colouring: iterations scaled by `scale` (0: by the image's maximum) through a

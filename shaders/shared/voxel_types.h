@@ -13,11 +13,25 @@
  *   counts[offset_l + x + d_l.x * (y + d_l.y * z)] = number of solid voxels in cell (x,y,z) of level l
  *
  * The world volume itself is an r8ui 3D image (x fastest), one material byte per voxel, 0 = empty.
+ *
+ * Occupancy pyramid (the world's 64-tree view for the raycaster; one storage buffer of uvec2 words):
+ *
+ *   level k     cells of edge 4 << 2k (4^3, 16^3, 64^3, ...) voxels, cell dims c_k = ceil(size / (4 << 2k))
+ *   words       one 64-bit mask per group of 4x4x4 cells of a level (= one cell of level k+1), word dims
+ *               w_k = ceil(c_k / 4) = c_{k+1}; x holds bits 0-31, y bits 32-63
+ *   bit         b = (c.x & 3) + 4 (c.y & 3) + 16 (c.z & 3), set iff the cell holds a solid voxel
+ *   index       words[first_k + g.x + w_k.x * (g.y + w_k.y * g.z)] for the group g = c >> 2
+ *   top level   the first whose cells all fit one group (w = 1,1,1); 512^3 has four levels
+ *
+ * It is derived from the voxels (GpuWorld rebuilds it whenever they changed), so it is exact after
+ * every edit, like the counts.
  */
 #ifndef VOXEL_TYPES_H
 #define VOXEL_TYPES_H
 
 #define VOXEL_MAX_LEVELS 16
+#define OCCUPANCY_MAX_LEVELS 8
+#define OCCUPANCY_BUILD_GROUP 64
 
 #define RENDER_FLAG_OCTREE 1
 #define RENDER_FLAG_SHADOWS 2
@@ -76,28 +90,33 @@ struct BvhNode {
     vec4 max1;                          /* child 1 box max xyz; w: 0 */
 };
 
-/* The beam pass's view of the world: a pyramid of bits, one per octree cell, set where the cell or one
- * of its 26 neighbours at the same level holds a solid voxel ("something solid within one cell").
- * Each level is padded by one cell on every side (cell -1 .. dims), so cells just outside the volume
- * answer too. Level l, padded dims p = dims_l + 2, cell c (-1 .. dims_l):
+/* The beam pass's view of the world: a pyramid of bits, one per cell of the occupancy pyramid's levels
+ * (edge 4 << 2k), set where the cell or one of its 26 neighbours at the same level holds a solid voxel
+ * ("something solid within one cell"). Each level is padded by one cell on every side (cell -1 ..
+ * dims), so cells just outside the volume answer too. Level k, padded dims p = c_k + 2, cell c:
  *
  *   q = c + 1;   word = first + (q.z * p.y + q.y) * rowWords + q.x / 32;   bit = q.x % 32
  *
- * Built every frame from the counts by beam_pyramid.comp. */
+ * Rebuilt from the occupancy pyramid by beam_pyramid.comp whenever the voxels changed. */
 struct BeamLevel {
     ivec4 dims;                         /* xyz: padded dims, w: first word of the level */
     ivec4 rowWords;                     /* x: words per row (32 cells each) */
 };
 
 struct BeamPyramid {
-    BeamLevel levels[VOXEL_MAX_LEVELS];
+    BeamLevel levels[OCCUPANCY_MAX_LEVELS];
     ivec4 totals;                       /* y: words, z: level count */
+};
+
+struct OccupancyInfo {
+    ivec4 levels[OCCUPANCY_MAX_LEVELS]; /* xyz: word dims w_k of level k, w: first word */
+    ivec4 counts;                       /* x: level count, y: total words, z: level rays start at */
 };
 
 /* Beam pass result per raycast workgroup tile, row-major over tiles. */
 struct BeamStart {
     float t;                            /* no primary ray of the tile hits the world before t; 1e30: none hits it */
-    int level;                          /* octree level the tile's rays start at, -1: the default */
+    int level;                          /* occupancy level the tile's rays start at, -1: the default */
     uint steps;                         /* beam iterations (shared by the tile's pixels in the heat map) */
     uint unused;
 };
@@ -112,6 +131,7 @@ struct RenderParams {
     ivec4 image;                        /* x: width, y: height, z: RENDER_FLAG_*, w: reflection bounces */
     ivec4 entities;                     /* x: entity count, y: BVH node count */
     OctreeInfo octree;
+    OccupancyInfo occupancy;
 };
 
 VOXEL_SHARED_END
