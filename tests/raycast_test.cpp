@@ -49,13 +49,14 @@ struct GpuDepth {
 };
 
 GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, bool octree, int leaf = 8,
-                     bool beam = true)
+                     bool beam = true, int beamRefinement = -1)
 {
     GpuWorld world(context, {volume.size(), leaf, false});
     world.upload(volume);
     Palette palette;
     world.uploadPalette(palette);
     Renderer renderer(context, w, h);
+    if (beamRefinement >= 0) renderer.setBeamRefinement(beamRefinement);
     RenderSettings s;
     s.width = w;
     s.height = h;
@@ -180,7 +181,8 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
             }
             camera.fovDeg = float(30.0 + 80.0 * u(rng));
             int w = cam == 2 ? 40 : 88, h = cam == 2 ? 30 : 56; // partial tiles at the right and bottom edges
-            GpuDepth with = renderDepth(context(), volume, camera, w, h, true, 8, true);
+            // Both beam walks: the GPUs' (stop at the first set cell) and lavapipe's (prove more).
+            GpuDepth with = renderDepth(context(), volume, camera, w, h, true, 8, true, cam % 2 == 0 ? 0 : 16);
             GpuDepth without = renderDepth(context(), volume, camera, w, h, true, 8, false);
             std::vector<double> reference = referenceDepth(volume, camera, w, h);
             std::vector<double> withoutDepth(without.depth.begin(), without.depth.end());

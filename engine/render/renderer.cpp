@@ -100,20 +100,26 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     size_t tiles = size_t((width + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X) * size_t((height + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y);
     beams_ = gpu::Buffer(context, {tiles * sizeof(gpu::BeamStart)});
     tileEntities_ = gpu::Buffer(context, {tiles * TILE_ENTITY_SLOTS * sizeof(int32_t)});
-    for (uint32_t collect : {0u, 1u})
-        beam_[collect] = gpu::ComputePipeline(context, {spirv_beam,
-                                                        {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
-                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                                                        0,
-                                                        "beam",
-                                                        {collect, beamSegments(), onCpuDevice() ? 16u : 0u}});
+    setBeamRefinement(onCpuDevice() ? 16 : 0);
     beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
     beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
     median_ = gpu::ComputePipeline(context, {spirv_median, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}, 0, "median"});
     medianSet_ = gpu::DescriptorSet(context, median_);
     medianSet_.bind(0, color_).bind(1, filtered_);
+}
+
+void Renderer::setBeamRefinement(int cells)
+{
+    require(cells >= 0, "render: beam refinement must be >= 0");
+    for (uint32_t collect : {0u, 1u})
+        beam_[collect] = gpu::ComputePipeline(context_, {spirv_beam,
+                                                         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                                         0,
+                                                         "beam",
+                                                         {collect, beamSegments(), uint32_t(cells)}});
 }
 
 Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* entities)

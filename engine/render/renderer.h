@@ -39,6 +39,10 @@ public:
 
     gpu::Image& colorImage() { return settingsMedian_ ? filtered_ : color_; }
 
+    // Level-0 cells the beam walk may prove beyond the first set one (beam.comp's kRefineCells). A
+    // per-device choice (GPUs 0, lavapipe 16), settable so tests run both on one device.
+    void setBeamRefinement(int cells);
+
     // Driver statistics of the raycast variant the last frame used (see gpu::ContextDesc).
     std::string lastRaycastStatistics() const { return lastVariant_ ? lastVariant_->statistics() : std::string(); }
 
