@@ -191,13 +191,12 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     timestamps_.write(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
     bool hasEntities = entities && entities->entityCount() > 0;
     BoundSet& sets = setsFor(world, entities);
-    // Structures derived from the voxels and counts follow them only when they changed.
-    uint64_t rebuildsBefore = rebuilds_;
-    if (world.occupancyStale()) ++rebuilds_;
+    // Structures derived from the voxels follow them only when they changed.
+    lastRebuilt_ = world.occupancyStale();
     world.recordOccupancyUpdate(cmd);
     if (beam && sets.pyramidVersion != world.version()) {
         sets.pyramidVersion = world.version();
-        ++rebuilds_;
+        lastRebuilt_ = true;
         uint32_t wordGroups = uint32_t((sets.pyramid.totals.y + 63) / 64);
         beamOccupancy_.bind(cmd, sets.pyramidSet.handle());
         vkCmdDispatch(cmd, wordGroups, 1, 1);
@@ -206,7 +205,6 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         vkCmdDispatch(cmd, wordGroups, 1, 1);
         gpu::computeBarrier(cmd);
     }
-    lastRebuilt_ = rebuilds_ != rebuildsBefore;
     timestamps_.write(cmd, 4);
     if (beam) {
         int tilesX = (width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X, tilesY = (height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y;

@@ -87,7 +87,6 @@ private:
     const gpu::ComputePipeline* lastVariant_ = nullptr;
     bool lastBeamRan_ = false;
     bool lastRebuilt_ = false;
-    uint64_t rebuilds_ = 0;
 };
 
 // Host-side heat map colouring: iterations scaled by `scale` (0: by the image's maximum) through a
