@@ -41,7 +41,10 @@ layout(std430, set = 0, binding = 7) readonly buffer OccupancyWords { uvec2 occu
 
 #define OCTREE params.octree
 #include "camera_ray.glsl"
+#include "occupancy.glsl"
 #include "ray_math.glsl"
+
+const int kPad = 4; // the level-0 cell edge: the walk covers the volume grown by one level-0 cell
 
 // Cell -1 .. dims of a level; anything further out is empty.
 bool nearSolid(int level, ivec3 cell)
@@ -81,7 +84,7 @@ bool anySolidCell(vec3 lo, vec3 hi)
         for (int gy = ga.y; gy <= gb.y; ++gy)
             for (int gx = ga.x; gx <= gb.x; ++gx) {
                 ivec3 g = ivec3(gx, gy, gz);
-                uvec2 word = occupancyWords[L.w + g.x + L.x * (g.y + L.y * g.z)];
+                uvec2 word = occupancyWords[occupancyWordIndex(L, g)];
                 uvec2 mask = groupMask(max(a - g * 4, ivec3(0)), min(b - g * 4, ivec3(3)));
                 solid = solid || ((word.x & mask.x) | (word.y & mask.y)) != 0u;
             }
@@ -145,8 +148,7 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
 float walkSegment(vec3 o, vec3 d, vec3 invD, float tanTheta, float tFrom, float tTo, ivec3 voxel, inout uint steps)
 {
     ivec3 size = OCTREE.volume.xyz;
-    const int pad = 4; // the level-0 cell edge
-    ivec3 lo = ivec3(-pad), hi = size + pad;
+    ivec3 lo = ivec3(-kPad), hi = size + kPad;
     ivec3 stepDir = ivec3(d.x < 0.0 ? -1 : 1, d.y < 0.0 ? -1 : 1, d.z < 0.0 ? -1 : 1);
     bvec3 positive = greaterThan(stepDir, ivec3(0));
     float t = tFrom;
@@ -233,16 +235,15 @@ void main()
     vec3 o = params.cameraPosition.xyz;
     if (valid && kCollectEntities != 0 && segment == 0u) collectTileEntities(index, o, d, tanTheta);
     ivec3 size = OCTREE.volume.xyz;
-    const int pad = 4; // the level-0 cell edge
     // Up to tLeaf the cone is narrower than a level-0 cell; there the padded cells cover every point
     // near the axis, outside the grown volume too.
-    float tLeaf = (float(pad) - kMargin) / tanTheta;
+    float tLeaf = (float(kPad) - kMargin) / tanTheta;
     float farthest = length(max(abs(o), abs(o - vec3(size))));
     float proven = tLeaf >= farthest ? kHuge : tLeaf; // what holds where the walk proves nothing more
 
     // Walk the centre ray over the volume grown by one level-0 cell.
     vec3 invD = safeInverse(d);
-    ivec3 lo = ivec3(-pad), hi = size + pad;
+    ivec3 lo = ivec3(-kPad), hi = size + kPad;
     vec3 t0 = (vec3(lo) - o) * invD, t1 = (vec3(hi) - o) * invD;
     vec3 tNear = min(t0, t1), tFar = max(t0, t1);
     float tEnter = max(max(tNear.x, tNear.y), tNear.z);

@@ -7,6 +7,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "voxel_types.h"
+#include "occupancy.glsl"
 
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int kPass = 0;
@@ -43,10 +44,7 @@ void main()
             for (int i = 0; i < 32; ++i) {
                 ivec3 c = ivec3(cell.x + i, cell.y, cell.z);
                 if (c.x < 0 || c.x >= cells.x) continue;
-                ivec3 g = c >> 2, in4 = c & 3;
-                uvec2 w = occupancyWords[words.w + g.x + words.x * (g.y + words.y * g.z)];
-                int bit = in4.x | (in4.y << 2) | (in4.z << 4);
-                if ((((bit < 32 ? w.x : w.y) >> (bit & 31)) & 1u) != 0u) bits |= 1u << i;
+                if (occupancyBit(occupancyWords[occupancyWordIndex(words, c >> 2)], c)) bits |= 1u << i;
             }
         }
         occupied[word] = bits;

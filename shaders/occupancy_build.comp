@@ -7,6 +7,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
 #include "voxel_types.h"
+#include "occupancy.glsl"
 
 layout(local_size_x = OCCUPANCY_BUILD_GROUP) in;
 layout(push_constant) uniform Push { int level; } push;
@@ -34,10 +35,7 @@ void main()
                     if (texelFetch(worldVolume, ivec3(x, y, z), 0).r != 0u) { solid = true; break; }
         if (solid) atomicOr(groupBits[lane >> 5], 1u << (lane & 31u));
         barrier();
-        if (lane == 0u) {
-            ivec4 L = occupancy.levels[0];
-            words[L.w + group.x + L.x * (group.y + L.y * group.z)] = uvec2(groupBits[0], groupBits[1]);
-        }
+        if (lane == 0u) words[occupancyWordIndex(occupancy.levels[0], group)] = uvec2(groupBits[0], groupBits[1]);
         return;
     }
     ivec4 L = occupancy.levels[push.level], below = occupancy.levels[push.level - 1];
@@ -48,7 +46,7 @@ void main()
     for (uint i = 0u; i < 64u; ++i) {
         ivec3 cell = group * 4 + ivec3(i & 3u, (i >> 2) & 3u, i >> 4);
         if (any(greaterThanEqual(cell, below.xyz))) continue;
-        uvec2 child = words[below.w + cell.x + below.x * (cell.y + below.y * cell.z)];
+        uvec2 child = words[occupancyWordIndex(below, cell)]; // cell c of this level is word c below
         if ((child.x | child.y) != 0u) bits[i >> 5] |= 1u << (i & 31u);
     }
     words[L.w + word] = bits;

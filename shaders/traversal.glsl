@@ -79,8 +79,9 @@ TraceResult solidHit(TraceResult r, float t, ivec3 voxel, int axis, ivec3 stepDi
 }
 
 // Where the level table is read from. Rays of one warp sit at different levels, and a divergent
-// index into a uniform block serialises on the constant cache; the raycaster copies the table into
-// shared memory and points OCTREE_LEVEL there.
+// index into a uniform block serialises on the constant cache, so an includer may point
+// OCTREE_LEVEL at a copy in shared memory (the raycaster does so for the occupancy table, whose
+// walk is in world_traversal.glsl).
 #ifndef OCTREE_LEVEL
 #define OCTREE_LEVEL(level) OCTREE.levels[level]
 #endif

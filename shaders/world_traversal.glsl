@@ -13,6 +13,8 @@
 // argument of traversal_body.glsl. (That function's exit-point form, which rounds at every step on
 // the coarse levels, measured 20-30% slower over this pyramid on an H100.)
 
+#include "occupancy.glsl"
+
 #ifndef OCCUPANCY_LEVEL
 #define OCCUPANCY_LEVEL(level) OCCUPANCY.levels[level]
 #endif
@@ -47,13 +49,10 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
         if (level >= 0) {
             ivec4 key = ivec4(cell >> 2, level);
             if (any(notEqual(key, wordKey))) {
-                ivec4 L = OCCUPANCY_LEVEL(level);
-                word = occupancyWords[L.w + key.x + L.x * (key.y + L.y * key.z)];
+                word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), key.xyz)];
                 wordKey = key;
             }
-            ivec3 inGroup = cell & 3;
-            int bit = inGroup.x | (inGroup.y << 2) | (inGroup.z << 4);
-            if ((((bit < 32 ? word.x : word.y) >> (bit & 31)) & 1u) != 0u) {
+            if (occupancyBit(word, cell)) {
                 // Descend into the child holding the ray's point at t, without moving along the ray.
                 level--;
                 shift -= 2;
