@@ -39,9 +39,8 @@ std::vector<uint64_t> buildOccupancyPyramid(const VoxelVolume& volume)
         for (int z = 0; z < cells.z; ++z)
             for (int y = 0; y < cells.y; ++y)
                 for (int x = 0; x < cells.x; ++x) {
-                    glm::ivec3 c(x, y, z), below = layout.wordDims(level - 1);
-                    size_t child = layout.firstWord(level - 1) + size_t(x) + size_t(below.x) * (size_t(y) + size_t(below.y) * size_t(z));
-                    if (words[child] != 0) words[layout.wordIndex(level, c)] |= uint64_t(1) << OccupancyLayout::bitIndex(c);
+                    glm::ivec3 c(x, y, z);
+                    if (words[layout.groupWordIndex(level - 1, c)] != 0) words[layout.wordIndex(level, c)] |= uint64_t(1) << OccupancyLayout::bitIndex(c);
                 }
     }
     return words;

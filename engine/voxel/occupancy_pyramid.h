@@ -27,11 +27,13 @@ public:
     uint32_t firstWord(int level) const { return firstWords_[size_t(level)]; }
     size_t totalWords() const { return total_; }
 
-    size_t wordIndex(int level, glm::ivec3 cell) const
+    // Index of the word of `group` (a cell of level + 1) at `level`, and of the word holding `cell`.
+    size_t groupWordIndex(int level, glm::ivec3 group) const
     {
-        glm::ivec3 g = cell >> 2, d = wordDims_[size_t(level)];
-        return firstWords_[size_t(level)] + size_t(g.x) + size_t(d.x) * (size_t(g.y) + size_t(d.y) * size_t(g.z));
+        glm::ivec3 d = wordDims_[size_t(level)];
+        return firstWords_[size_t(level)] + size_t(group.x) + size_t(d.x) * (size_t(group.y) + size_t(d.y) * size_t(group.z));
     }
+    size_t wordIndex(int level, glm::ivec3 cell) const { return groupWordIndex(level, cell >> 2); }
     static int bitIndex(glm::ivec3 cell) { return (cell.x & 3) + 4 * (cell.y & 3) + 16 * (cell.z & 3); }
 
 private:
