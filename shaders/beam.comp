@@ -213,7 +213,8 @@ void main()
     // longest chain of dependent fetches, so shorter walks finish sooner.
     uint lane = gl_LocalInvocationIndex;
     uint segment = lane % uint(kSegments), slot = lane / uint(kSegments);
-    ivec2 tiles = (params.image.xy + ivec2(RAYCAST_GROUP_X - 1, RAYCAST_GROUP_Y - 1)) / ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y);
+    ivec2 tileSize = ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) * params.beam.x;
+    ivec2 tiles = (params.image.xy + tileSize - 1) / tileSize;
     uint index = gl_WorkGroupID.x * (64u / uint(kSegments)) + slot;
     bool valid = index < uint(tiles.x * tiles.y);
     ivec2 tile = ivec2(int(index) % tiles.x, int(index) / tiles.x);
@@ -223,8 +224,8 @@ void main()
     }
     barrier();
 
-    ivec2 p0 = tile * ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y);
-    ivec2 p1 = min(p0 + ivec2(RAYCAST_GROUP_X - 1, RAYCAST_GROUP_Y - 1), params.image.xy - 1);
+    ivec2 p0 = tile * tileSize;
+    ivec2 p1 = min(p0 + tileSize - 1, params.image.xy - 1);
     vec3 d00 = pixelDirection(p0), d10 = pixelDirection(ivec2(p1.x, p0.y));
     vec3 d01 = pixelDirection(ivec2(p0.x, p1.y)), d11 = pixelDirection(p1);
     vec3 d = normalize(d00 + d10 + d01 + d11);

@@ -7,7 +7,7 @@
 
 layout(local_size_x = 1) in;
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
-layout(std430, set = 0, binding = 1) writeonly buffer Echo { vec4 floats[6]; ivec4 ints[4 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS + 1]; };
+layout(std430, set = 0, binding = 1) writeonly buffer Echo { vec4 floats[6]; ivec4 ints[5 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS + 1]; };
 layout(std430, set = 0, binding = 2) readonly buffer Nodes { BvhNode nodes[2]; };
 layout(std430, set = 0, binding = 3) writeonly buffer NodeEcho { vec4 nodeFields[8]; };
 
@@ -21,11 +21,12 @@ void main()
     floats[5] = params.skyColor;
     ints[0] = params.image;
     ints[1] = params.entities;
-    ints[2] = params.octree.volume;
-    ints[3] = params.octree.leaf;
-    for (int l = 0; l < VOXEL_MAX_LEVELS; ++l) ints[4 + l] = params.octree.levels[l];
-    for (int l = 0; l < OCCUPANCY_MAX_LEVELS; ++l) ints[4 + VOXEL_MAX_LEVELS + l] = params.occupancy.levels[l];
-    ints[4 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS] = params.occupancy.counts;
+    ints[2] = params.beam;
+    ints[3] = params.octree.volume;
+    ints[4] = params.octree.leaf;
+    for (int l = 0; l < VOXEL_MAX_LEVELS; ++l) ints[5 + l] = params.octree.levels[l];
+    for (int l = 0; l < OCCUPANCY_MAX_LEVELS; ++l) ints[5 + VOXEL_MAX_LEVELS + l] = params.occupancy.levels[l];
+    ints[5 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS] = params.occupancy.counts;
     for (int i = 0; i < 2; ++i) {
         nodeFields[4 * i + 0] = nodes[i].min0;
         nodeFields[4 * i + 1] = nodes[i].max0;

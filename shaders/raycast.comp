@@ -20,6 +20,15 @@ layout(constant_id = 2) const int kHasEntities = 1;
 // image loads are cheaper than its texel fetches.
 layout(constant_id = 3) const int kSharedLevelTable = 1;
 layout(constant_id = 4) const int kStorageVoxelReads = 0;
+// GPUs: the world walk's predicated form (see world_traversal.glsl); lavapipe: the indexed one.
+layout(constant_id = 5) const int kPredicatedWorldWalk = 1;
+// Frames with entities and mirror bounces trace every ray (primary, shadow, mirror) through one call
+// of traceScene, so the BVH walk and the entity DDA are inlined once instead of four times: 96-128
+// registers fewer, measured on an H100 at 4K for 10 / 100 / 1,000 / 10,000 entities 2.41 / 3.16 /
+// 4.91 / 8.66 ms against 2.29 / 3.41 / 6.21 / 8.32. Without entities (72 against 64 registers, 1.85
+// against 1.74 ms) and with shadows alone (2.06 against 1.73 ms for 10 entities) the unrolled loop
+// wins, as it did last session for the world alone.
+layout(constant_id = 6) const int kSingleTraceSite = 0;
 
 layout(set = 0, binding = 0) uniform utexture3D worldVolume;
 layout(set = 0, binding = 13, r8ui) uniform readonly uimage3D worldStorage; // the same image
@@ -44,6 +53,7 @@ layout(std430, set = 0, binding = 15) readonly buffer OccupancyWords { uvec2 occ
 shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 #define OCCUPANCY_LEVEL(level) (kSharedLevelTable != 0 ? levelTable[level] : params.occupancy.levels[level])
 #define ENTITY_COUNT (kHasEntities != 0 ? params.entities.x : 0)
+#define PREDICATED_WORLD_WALK kPredicatedWorldWalk
 #define BVH_NODE_COUNT params.entities.y
 
 #include "traversal.glsl"
@@ -55,6 +65,19 @@ vec3 skyColor(vec3 d)
 {
     float h = clamp(d.y * 0.5 + 0.5, 0.0, 1.0);
     return mix(vec3(0.85, 0.88, 0.92), params.skyColor.rgb, h);
+}
+
+// Adds a hit's light (sky light from above keeps faces in shadow readable; the sun where `lit`) to
+// the pixel and moves the throughput on to its mirror image. Returns whether a mirror ray follows.
+bool shadeHit(vec4 material, vec3 n, float diffuse, bool lit, int bounce, int bounces, inout vec3 radiance, inout vec3 throughput)
+{
+    float ambient = params.skyColor.w;
+    float skyLight = ambient * (0.75 + 0.25 * n.y);
+    vec3 local = material.rgb * (skyLight + (1.0 - ambient) * diffuse * (lit ? 1.0 : 0.0));
+    float reflectivity = bounce < bounces ? material.a : 0.0;
+    radiance += throughput * (1.0 - reflectivity) * local;
+    throughput *= reflectivity;
+    return reflectivity > 0.0;
 }
 
 void main()
@@ -76,7 +99,6 @@ void main()
     vec3 o = params.cameraPosition.xyz;
     vec3 d = pixelDirection(pixel);
     vec3 sun = params.sunDirection.xyz;
-    float ambient = params.skyColor.w;
 
     vec3 radiance = vec3(0.0);
     vec3 throughput = vec3(1.0);
@@ -91,7 +113,7 @@ void main()
     int worldLevel = -1;
     int tileList = -1;
     if (beam) {
-        uint tile = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+        uint tile = (gl_WorkGroupID.y / uint(params.beam.x)) * uint(params.beam.y) + gl_WorkGroupID.x / uint(params.beam.x);
         tileList = ENTITY_COUNT > 0 ? int(tile) * TILE_ENTITY_SLOTS : -1;
         BeamStart b = beams[tile];
         worldStart = max(0.0, b.t - 0.01 - 1e-5 * b.t);
@@ -99,39 +121,86 @@ void main()
         steps += (b.steps + uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y) - 1u) / uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y);
     }
 
-    // Primary and mirror rays here, shadow rays inside. (One call site for all three kinds, so that
-    // lanes at different kinds traverse together, was measured: 64-72 registers instead of 40-64 and
-    // 10-15% slower on an H100.)
-    for (int bounce = 0; bounce <= bounces; ++bounce) {
-        SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, bounce == 0 ? worldLevel : -1, bounce == 0 ? tileList : -1, secondary, fromEntity, start, useOctree, false);
-        steps += hit.steps;
-        if (!hit.r.hit) {
-            radiance += throughput * skyColor(d);
-            break;
+    if (kSingleTraceSite != 0) {
+        // One ray per pass: a shading ray (primary or mirror), then the shadow ray of its hit if the
+        // sun faces it. `d` stays the shading direction the mirror reflects.
+        bool shadowRay = false;
+        vec3 rayO = o, rayD = d, n = vec3(0.0), p = vec3(0.0);
+        vec4 material = vec4(0.0);
+        float diffuse = 0.0;
+        int hitEntity = -1;
+        ivec3 hitPrevious = ivec3(0);
+        int bounce = 0;
+        // The bound comes from the uniform block so that the compiler keeps the loop (one call site).
+        int rays = 2 * (params.image.w + 1);
+        for (int k = 0; k < rays; ++k) {
+            bool first = bounce == 0 && !shadowRay;
+            SceneHit hit = traceScene(rayO, rayD, first ? worldStart : 0.0, first ? worldLevel : -1, first ? tileList : -1, secondary || shadowRay,
+                                      fromEntity, start, useOctree, shadowRay);
+            steps += hit.steps;
+            bool lit;
+            if (!shadowRay) {
+                if (!hit.r.hit) {
+                    radiance += throughput * skyColor(rayD);
+                    break;
+                }
+                if (bounce == 0) primaryDepth = hit.r.t;
+                n = hit.normal;
+                p = rayO + rayD * hit.r.t;
+                material = palette[hit.r.material];
+                diffuse = max(dot(n, sun), 0.0);
+                hitEntity = hit.entity;
+                hitPrevious = hit.r.previous;
+                if (shadows && diffuse > 0.0) {
+                    shadowRay = true;
+                    rayO = p;
+                    rayD = sun;
+                    fromEntity = hitEntity;
+                    start = hitPrevious;
+                    continue;
+                }
+                lit = diffuse > 0.0;
+            } else {
+                lit = !hit.r.hit;
+                shadowRay = false;
+            }
+            if (!shadeHit(material, n, diffuse, lit, bounce, bounces, radiance, throughput)) break;
+            rayO = p;
+            d = reflect(d, n);
+            rayD = d;
+            secondary = true;
+            fromEntity = hitEntity;
+            start = hitPrevious;
+            bounce++;
         }
-        if (bounce == 0) primaryDepth = hit.r.t;
-        vec3 n = hit.normal;
-        vec3 p = o + d * hit.r.t;
-        vec4 material = palette[hit.r.material];
-        float diffuse = max(dot(n, sun), 0.0);
-        float lit = diffuse > 0.0 ? 1.0 : 0.0;
-        if (shadows && diffuse > 0.0) {
-            SceneHit blocker = traceScene(p, sun, 0.0, -1, -1, true, hit.entity, hit.r.previous, useOctree, true);
-            steps += blocker.steps;
-            if (blocker.r.hit) lit = 0.0;
+    } else {
+        // Primary and mirror rays here, shadow rays inside, the loop unrolled by the compiler.
+        for (int bounce = 0; bounce <= bounces; ++bounce) {
+            SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, bounce == 0 ? worldLevel : -1, bounce == 0 ? tileList : -1, secondary,
+                                      fromEntity, start, useOctree, false);
+            steps += hit.steps;
+            if (!hit.r.hit) {
+                radiance += throughput * skyColor(d);
+                break;
+            }
+            if (bounce == 0) primaryDepth = hit.r.t;
+            vec3 n = hit.normal;
+            vec3 p = o + d * hit.r.t;
+            vec4 material = palette[hit.r.material];
+            float diffuse = max(dot(n, sun), 0.0);
+            bool lit = diffuse > 0.0;
+            if (shadows && lit) {
+                SceneHit blocker = traceScene(p, sun, 0.0, -1, -1, true, hit.entity, hit.r.previous, useOctree, true);
+                steps += blocker.steps;
+                lit = !blocker.r.hit;
+            }
+            if (!shadeHit(material, n, diffuse, lit, bounce, bounces, radiance, throughput)) break;
+            o = p;
+            d = reflect(d, n);
+            secondary = true;
+            fromEntity = hit.entity;
+            start = hit.r.previous;
         }
-        // A little sky light from above keeps faces in shadow readable.
-        float skyLight = ambient * (0.75 + 0.25 * n.y);
-        vec3 local = material.rgb * (skyLight + (1.0 - ambient) * diffuse * lit);
-        float reflectivity = bounce < bounces ? material.a : 0.0;
-        radiance += throughput * (1.0 - reflectivity) * local;
-        throughput *= reflectivity;
-        if (reflectivity <= 0.0) break;
-        o = p;
-        d = reflect(d, n);
-        secondary = true;
-        fromEntity = hit.entity;
-        start = hit.r.previous;
     }
 
     uint index = uint(pixel.y * imageSize.x + pixel.x);

@@ -13,7 +13,24 @@
 // argument of traversal_body.glsl. (That function's exit-point form, which rounds at every step on
 // the coarse levels, measured 20-30% slower over this pyramid on an H100.)
 
+// The loop comes in two forms that visit the same cells and compute the same distances bit for bit
+// (PREDICATED_WORLD_WALK, a specialization constant of the includer, picks one per device):
+//  - indexed: the step updates `cell[axis]` and `tMax[axis]` and the word is re-read when the ray's
+//    group changes. Fewest operations; what lavapipe runs fastest.
+//  - predicated (GPUs): profiled with Nsight Compute on a CUDA port, the indexed loop is bound by the
+//    integer/logic pipe (73% busy, 124 warp instructions per iteration, 9% FP32): dynamic indexing
+//    becomes chains of selects and predicated constant loads, and the group-key compare runs on every
+//    step. Here each axis is updated under its own predicate, the exit faces are kept as floats
+//    (integers, exact) so the distances are FP32 work, the bounds test is one unsigned compare per axis
+//    against the level's last cell, and the word is read again only when the level changes (a step
+//    that leaves the group always climbs). 0.668 against 0.689 ms for 4K primary rays and 1.74
+//    against 1.85 ms with shadows and a reflection on an H100; 25% slower on lavapipe.
+
 #include "occupancy.glsl"
+
+#ifndef PREDICATED_WORLD_WALK
+#define PREDICATED_WORLD_WALK 0
+#endif
 
 #ifndef OCCUPANCY_LEVEL
 #define OCCUPANCY_LEVEL(level) OCCUPANCY.levels[level]
@@ -25,6 +42,7 @@
 // them is occupied and would only be descended through).
 TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInside, ivec3 start, int startLevel)
 {
+    const bool predicated = PREDICATED_WORLD_WALK != 0;
     ivec3 size = OCTREE.volume.xyz;
     TraceResult r = noHit();
     vec3 invD = safeInverse(d);
@@ -39,49 +57,96 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
     int level = startLevel >= 0 ? min(startLevel, topLevel) : (startInside ? -1 : min(topLevel, OCCUPANCY.counts.z));
     int shift = level < 0 ? 0 : 2 + 2 * level;
     ivec3 cell = voxel >> shift;
-    vec3 tMax = (vec3((cell + ahead) << shift) - o) * invD;
     uint maxSteps = uint(4 * (size.x + size.y + size.z) + 64);
-    ivec4 wordKey = ivec4(-1); // group and level of the word in `word`
-    uvec2 word = uvec2(0u);
+    // The predicated form's view of the cell: its exit faces as floats and the level's last cell.
+    float edge = float(1 << shift);
+    vec3 face = (vec3(cell + ahead)) * edge;
+    uvec3 lastCell = uvec3((size - 1) >> shift);
+    vec3 tMax = predicated ? (face - o) * invD : (vec3((cell + ahead) << shift) - o) * invD;
+    ivec4 wordKey = ivec4(-1); // indexed form: group and level of the word in `word`
+    uvec2 word = predicated && level >= 0 ? occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)] : uvec2(0u);
 
-    for (uint i = 0u; i < maxSteps; ++i) {
-        r.steps++;
+    for (;;) {
+        if (++r.steps > maxSteps) return r;
         if (level >= 0) {
-            ivec4 key = ivec4(cell >> 2, level);
-            if (any(notEqual(key, wordKey))) {
-                word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), key.xyz)];
-                wordKey = key;
+            if (!predicated) {
+                ivec4 key = ivec4(cell >> 2, level);
+                if (any(notEqual(key, wordKey))) {
+                    word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), key.xyz)];
+                    wordKey = key;
+                }
             }
             if (occupancyBit(word, cell)) {
-                // Descend into the child holding the ray's point at t, without moving along the ray.
+                // Descend into the child holding the ray's point at t, without moving along the ray (and
+                // within the volume: the point may round just outside a partial cell at its edge).
                 level--;
                 shift -= 2;
-                cell = clamp(ivec3(floor(o + d * t)) >> shift, cell << 2, (cell << 2) + 3);
-                tMax = (vec3((cell + ahead) << shift) - o) * invD;
+                cell = clamp(ivec3(floor(o + d * t)) >> shift, cell << 2, min((cell << 2) + 3, (size - 1) >> shift));
+                if (predicated) {
+                    edge *= 0.25;
+                    face = vec3(cell + ahead) * edge;
+                    lastCell = uvec3((size - 1) >> shift);
+                    tMax = (face - o) * invD;
+                    if (level >= 0) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
+                } else {
+                    tMax = (vec3((cell + ahead) << shift) - o) * invD;
+                }
                 continue;
             }
         } else {
             uint material = WORLD_VOXEL(cell);
             if (material != 0u) return solidHit(r, t, cell, axis, stepDir, material);
         }
-        axis = tMax.x <= tMax.y ? (tMax.x <= tMax.z ? 0 : 2) : (tMax.y <= tMax.z ? 1 : 2);
-        t = max(t, tMax[axis]);
-        if (t > tEnd) return r;
-        int before = cell[axis];
-        int after = before + stepDir[axis];
-        cell[axis] = after;
-        if (after < 0 || (after << shift) >= size[axis]) return r;
-        // Climb to the coarsest level whose cell changed (a level-k cell changes with bit 2k of the
-        // level's coordinate): it may be empty as a whole.
-        int climb = min(findMSB(before ^ after) >> 1, topLevel - level);
-        if (climb > 0) {
-            level += climb;
-            shift += 2 * climb;
-            cell >>= 2 * climb;
-            tMax = (vec3((cell + ahead) << shift) - o) * invD;
+        int climb;
+        if (predicated) {
+            bool stepX = tMax.x <= tMax.y && tMax.x <= tMax.z;
+            bool stepY = !stepX && tMax.y <= tMax.z;
+            bool stepZ = !stepX && !stepY;
+            axis = stepX ? 0 : (stepY ? 1 : 2);
+            t = max(t, stepX ? tMax.x : (stepY ? tMax.y : tMax.z));
+            if (t > tEnd) return r;
+            ivec3 before = cell;
+            if (stepX) cell.x += stepDir.x;
+            if (stepY) cell.y += stepDir.y;
+            if (stepZ) cell.z += stepDir.z;
+            if (any(greaterThan(uvec3(cell), lastCell))) return r;
+            ivec3 changed = before ^ cell;
+            climb = min(findMSB(changed.x | changed.y | changed.z) >> 1, topLevel - level);
+            if (climb <= 0) {
+                if (stepX) face.x += float(stepDir.x) * edge;
+                if (stepY) face.y += float(stepDir.y) * edge;
+                if (stepZ) face.z += float(stepDir.z) * edge;
+                tMax = (face - o) * invD;
+                continue;
+            }
         } else {
-            tMax[axis] = (float((after + ahead[axis]) << shift) - o[axis]) * invD[axis];
+            axis = tMax.x <= tMax.y ? (tMax.x <= tMax.z ? 0 : 2) : (tMax.y <= tMax.z ? 1 : 2);
+            t = max(t, tMax[axis]);
+            if (t > tEnd) return r;
+            int before = cell[axis];
+            int after = before + stepDir[axis];
+            cell[axis] = after;
+            if (after < 0 || (after << shift) >= size[axis]) return r;
+            climb = min(findMSB(before ^ after) >> 1, topLevel - level);
+            if (climb <= 0) {
+                tMax[axis] = (float((after + ahead[axis]) << shift) - o[axis]) * invD[axis];
+                continue;
+            }
+        }
+        // Climb to the coarsest level whose cell changed (a level-k cell changes with bit 2k of the
+        // level's coordinate): it may be empty as a whole. The climbed-to cell is in the group the
+        // ray descended from, but the word in registers is a finer level's.
+        level += climb;
+        shift += 2 * climb;
+        cell >>= 2 * climb;
+        if (predicated) {
+            edge = float(1 << shift);
+            face = vec3(cell + ahead) * edge;
+            lastCell = uvec3((size - 1) >> shift);
+            tMax = (face - o) * invD;
+            word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
+        } else {
+            tMax = (vec3((cell + ahead) << shift) - o) * invD;
         }
     }
-    return r;
 }

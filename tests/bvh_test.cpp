@@ -395,6 +395,12 @@ TEST_F(GpuTest, ManyEntitiesMatchCpuReference)
         renderer.render(gpuWorld, &pool, camera, s);
         std::vector<uint8_t> color = renderer.readColor();
         std::vector<float> depth = renderer.readDepth();
+        // A frame with a mirror bounce traces through the single-call-site loop (raycast.comp); no
+        // material here reflects, so it must give the same image, shadows included.
+        s.reflections = 1;
+        renderer.render(gpuWorld, &pool, camera, s);
+        EXPECT_EQ(renderer.readColor(), color) << "trial " << trial;
+        s.reflections = 0;
         std::vector<double> reference = referenceDepth(world, cpu, camera, w, h);
         EXPECT_LE(test::depthMismatches(depth, reference, 2e-3, 2e-4), 8u) << "trial " << trial; // 0 on lavapipe
 

@@ -1,6 +1,7 @@
 // GPU raycaster against the double-precision CPU reference and analytic ray-box distances, over
 // random scenes and cameras (outside and inside the volume, axis-aligned and grazing rays).
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -48,20 +49,31 @@ struct GpuDepth {
     std::vector<uint32_t> heat;
 };
 
-GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, bool octree, int leaf = 8,
-                     bool beam = true, int beamRefinement = -1)
+// How a test frame is rendered; -1 / 0: the device's own choice.
+struct TestRender {
+    bool octree = true;
+    int leaf = 8;
+    bool beam = true;
+    int beamRefinement = -1;
+    int beamTileScale = 0;
+    int predicatedWalk = -1; // world_traversal.glsl's two forms: the GPUs' (1) and lavapipe's (0)
+};
+
+GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, const TestRender& how = {})
 {
-    GpuWorld world(context, {volume.size(), leaf, false});
+    GpuWorld world(context, {volume.size(), how.leaf, false});
     world.upload(volume);
     Palette palette;
     world.uploadPalette(palette);
     Renderer renderer(context, w, h);
-    if (beamRefinement >= 0) renderer.setBeamRefinement(beamRefinement);
+    if (how.beamRefinement >= 0) renderer.setBeamRefinement(how.beamRefinement);
+    renderer.setBeamTileScale(how.beamTileScale);
+    if (how.predicatedWalk >= 0) renderer.setPredicatedWorldWalk(how.predicatedWalk != 0);
     RenderSettings s;
     s.width = w;
     s.height = h;
-    s.useOctree = octree;
-    s.beam = beam;
+    s.useOctree = how.octree;
+    s.beam = how.beam;
     renderer.render(world, camera, s);
     return {renderer.readDepth(), renderer.readHeat()};
 }
@@ -92,13 +104,24 @@ TEST_F(GpuTest, DepthMatchesCpuReferenceOnRandomScenes)
                 camera.lookAt = glm::vec3(size.x, float(int(size.y / 3)) - 0.01f, centre.z + 3.0f);
             }
             camera.fovDeg = float(30.0 + 60.0 * u(rng));
-            for (bool octree : {true, false}) {
-                GpuDepth gpu = renderDepth(context(), volume, camera, w, h, octree);
-                std::vector<double> ref = referenceDepth(volume, camera, w, h);
+            std::vector<double> ref = referenceDepth(volume, camera, w, h);
+            // The octree walk in both forms (they must agree bit for bit), then the plain DDA.
+            std::vector<float> indexedDepth;
+            for (int mode = 0; mode < 3; ++mode) {
+                TestRender how;
+                how.octree = mode < 2;
+                how.predicatedWalk = mode == 1 ? 1 : 0;
+                GpuDepth gpu = renderDepth(context(), volume, camera, w, h, how);
                 size_t bad = depthMismatches(gpu.depth, ref);
                 totalBad += bad;
                 totalPixels += gpu.depth.size();
-                EXPECT_LE(bad, 4u) << "scene " << scene << " camera " << cam << (octree ? " octree" : " plain");
+                const char* name = mode == 0 ? " indexed walk" : mode == 1 ? " predicated walk" : " plain";
+                EXPECT_LE(bad, 4u) << "scene " << scene << " camera " << cam << name;
+                if (mode == 0) indexedDepth = gpu.depth;
+                if (mode == 1) {
+                    EXPECT_EQ(std::memcmp(gpu.depth.data(), indexedDepth.data(), indexedDepth.size() * sizeof(float)), 0)
+                        << "scene " << scene << " camera " << cam;
+                }
             }
         }
     }
@@ -118,7 +141,7 @@ TEST_F(GpuTest, BoxSceneMatchesAnalyticDistance)
     camera.lookAt = glm::vec3(31.0f, 18.0f, 30.0f);
     camera.fovDeg = 50.0f;
     const int w = 128, h = 96;
-    GpuDepth gpu = renderDepth(context(), volume, camera, w, h, true);
+    GpuDepth gpu = renderDepth(context(), volume, camera, w, h);
     CameraBasis basis = cameraBasis(camera);
     std::vector<double> analytic;
     for (int y = 0; y < h; ++y)
@@ -137,8 +160,10 @@ TEST_F(GpuTest, OctreeTakesFewerStepsThanPlainTraversal)
     Camera camera;
     camera.position = glm::vec3(48, 120, -80);
     camera.lookAt = glm::vec3(48, 40, 48);
-    GpuDepth octree = renderDepth(context(), volume, camera, 64, 48, true);
-    GpuDepth plain = renderDepth(context(), volume, camera, 64, 48, false);
+    GpuDepth octree = renderDepth(context(), volume, camera, 64, 48);
+    TestRender plainMode;
+    plainMode.octree = false;
+    GpuDepth plain = renderDepth(context(), volume, camera, 64, 48, plainMode);
     uint64_t a = 0, b = 0;
     for (size_t i = 0; i < octree.heat.size(); ++i) {
         a += octree.heat[i];
@@ -181,9 +206,15 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
             }
             camera.fovDeg = float(30.0 + 80.0 * u(rng));
             int w = cam == 2 ? 40 : 88, h = cam == 2 ? 30 : 56; // partial tiles at the right and bottom edges
-            // Both beam walks: the GPUs' (stop at the first set cell) and lavapipe's (prove more).
-            GpuDepth with = renderDepth(context(), volume, camera, w, h, true, 8, true, cam % 2 == 0 ? 0 : 16);
-            GpuDepth without = renderDepth(context(), volume, camera, w, h, true, 8, false);
+            // Both beam walks, the GPUs' (stop at the first set cell) and lavapipe's (prove more), and
+            // beam tiles of 1x1 to 3x3 raycast tiles (the GPUs' wider cones at high resolutions).
+            TestRender withBeam, withoutBeam;
+            withBeam.beamRefinement = cam % 2 == 0 ? 0 : 16;
+            withBeam.beamTileScale = 1 + (scene + cam) % 3;
+            withBeam.predicatedWalk = withoutBeam.predicatedWalk = scene % 2;
+            withoutBeam.beam = false;
+            GpuDepth with = renderDepth(context(), volume, camera, w, h, withBeam);
+            GpuDepth without = renderDepth(context(), volume, camera, w, h, withoutBeam);
             std::vector<double> reference = referenceDepth(volume, camera, w, h);
             std::vector<double> withoutDepth(without.depth.begin(), without.depth.end());
             size_t bad = depthMismatches(with.depth, reference);
@@ -248,10 +279,13 @@ TEST_F(GpuTest, LeafSizesGiveTheSameImage)
     Camera camera;
     camera.position = glm::vec3(-20, 70, -30);
     camera.lookAt = glm::vec3(35, 20, 30);
-    GpuDepth gpu8 = renderDepth(context(), volume, camera, 64, 48, true, 8);
+    GpuDepth gpu8 = renderDepth(context(), volume, camera, 64, 48);
     std::vector<double> reference(gpu8.depth.begin(), gpu8.depth.end());
-    for (int leaf : {1, 2, 4, 16, 32})
-        EXPECT_LE(depthMismatches(renderDepth(context(), volume, camera, 64, 48, true, leaf).depth, reference), 2u) << leaf;
+    for (int leaf : {1, 2, 4, 16, 32}) {
+        TestRender how;
+        how.leaf = leaf;
+        EXPECT_LE(depthMismatches(renderDepth(context(), volume, camera, 64, 48, how).depth, reference), 2u) << leaf;
+    }
 }
 
 TEST_F(GpuTest, GpuOctreeBuildEqualsCpuBuild)

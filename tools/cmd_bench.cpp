@@ -1,6 +1,7 @@
 // `voxel bench`: the benchmark suite. GPU figures come from timestamp queries (median over many
 // frames); a table for people, --json for machines. Runs on lavapipe and on real GPUs alike; this
 // binary needs only the Vulkan loader so it can be carried to a GPU machine.
+#include <cstdlib>
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -185,7 +186,10 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
                 s.height = size.y;
                 s.reflections = reflections;
                 s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
-                renderer.render(gpuWorld, &pool, camera, s);
+                // A few warm-up frames: the first after a large pool upload ran slow on an H100.
+                for (int warm = 0; warm < 3; ++warm) renderer.render(gpuWorld, &pool, camera, s);
+                if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front() && !fixedCoverage)
+                    logInfo("raycast shader, ", count, " entities, ", reflections ? "shadows+reflection" : "shadows", ": ", stats);
                 std::vector<double> ms;
                 for (int f = 0; f < frames; ++f) ms.push_back(renderer.render(gpuWorld, &pool, camera, s).raycastMs);
                 double m = median(ms);

@@ -60,6 +60,25 @@ gpu::PipelineDesc beamPyramidDesc(uint32_t pass)
 
 } // namespace
 
+int Renderer::beamTileScale() const
+{
+    // A beam tile holds the rays of a cone; the pass's cost goes with the number of tiles, the start it
+    // proves with the cone's width in voxels. So on a GPU a beam tile spans about the angle of eight
+    // pixels at 1080 rows: one raycast tile there, 2x2 at 3840x2160 (H200: 0.70 against 0.80 ms at
+    // 4K, 0.36 against 0.33 ms at 1920x1088). lavapipe pays for the pixels' iterations instead.
+    if (beamTileScaleSetting_ > 0) return beamTileScaleSetting_;
+    if (onCpuDevice()) return 1;
+    return std::max(1, (height_ + 540) / 1080);
+}
+
+void Renderer::setPredicatedWorldWalk(bool predicated) { predicatedWorldWalk_ = predicated ? 1 : 0; }
+
+void Renderer::setBeamTileScale(int scale)
+{
+    require(scale >= 0 && scale <= 16, "render: beam tile scale must be 0..16");
+    beamTileScaleSetting_ = scale;
+}
+
 uint32_t Renderer::beamSegments() const
 {
     // The beam pass's time is its longest walk on a GPU, so there several invocations share a tile;
@@ -69,14 +88,16 @@ uint32_t Renderer::beamSegments() const
 
 gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities)
 {
-    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16;
+    bool predicated = predicatedWorldWalk_ >= 0 ? predicatedWorldWalk_ != 0 : !onCpuDevice();
+    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
     // Per-device choices measured in docs/benchmarks.md (see raycast.comp).
     uint32_t gpuDevice = onCpuDevice() ? 0u : 1u;
+    uint32_t singleTraceSite = entities && bounces > 0 ? 1u : 0u;
     variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, gpuDevice,
-                                                                          1u - gpuDevice}))});
+                                                                          1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite}))});
     return variants_.back().pipeline;
 }
 
@@ -181,6 +202,10 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
     params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), 0, 0) : glm::ivec4(0);
+    int beamScale = beamTileScale();
+    int beamTilesX = (width_ + RAYCAST_GROUP_X * beamScale - 1) / (RAYCAST_GROUP_X * beamScale);
+    int beamTilesY = (height_ + RAYCAST_GROUP_Y * beamScale - 1) / (RAYCAST_GROUP_Y * beamScale);
+    params.beam = glm::ivec4(beamScale, beamTilesX, beamTilesY, 0);
     params.octree = world.octreeInfo();
     params.occupancy = world.occupancyInfo();
     // The parameters are host-visible and written before the submit; one frame in flight at a time.
@@ -207,10 +232,9 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     timestamps_.write(cmd, 4);
     if (beam) {
-        int tilesX = (width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X, tilesY = (height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y;
         beam_[hasEntities ? 1 : 0].bind(cmd, sets.beamSet.handle());
         uint32_t tilesPerGroup = 64u / beamSegments();
-        vkCmdDispatch(cmd, (uint32_t(tilesX * tilesY) + tilesPerGroup - 1) / tilesPerGroup, 1, 1);
+        vkCmdDispatch(cmd, (uint32_t(beamTilesX * beamTilesY) + tilesPerGroup - 1) / tilesPerGroup, 1, 1);
         gpu::computeBarrier(cmd);
     }
     timestamps_.write(cmd, 3);

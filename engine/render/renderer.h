@@ -42,6 +42,12 @@ public:
     // Level-0 cells the beam walk may prove beyond the first set one (beam.comp's kRefineCells). A
     // per-device choice (GPUs 0, lavapipe 16), settable so tests run both on one device.
     void setBeamRefinement(int cells);
+    // Edge of a beam tile in raycast tiles (0: the per-device choice, see beamTileScale), settable so
+    // tests run the GPUs' coarser tiles on lavapipe too.
+    void setBeamTileScale(int scale);
+    // The world walk's form (world_traversal.glsl): predicated on GPUs, indexed on lavapipe; settable
+    // so tests run both on one device.
+    void setPredicatedWorldWalk(bool predicated);
 
     // Driver statistics of the raycast variant the last frame used (see gpu::ContextDesc).
     std::string lastRaycastStatistics() const { return lastVariant_ ? lastVariant_->statistics() : std::string(); }
@@ -64,6 +70,9 @@ private:
     };
     gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities);
     uint32_t beamSegments() const; // invocations per tile in the beam pass
+    int beamTileScale() const;
+    int beamTileScaleSetting_ = 0;
+    int predicatedWorldWalk_ = -1; // -1: the per-device choice
     // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
     bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
     std::vector<RaycastVariant> variants_;
