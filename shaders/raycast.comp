@@ -23,11 +23,12 @@ layout(constant_id = 4) const int kStorageVoxelReads = 0;
 // GPUs: the world walk's predicated form (see world_traversal.glsl); lavapipe: the indexed one.
 layout(constant_id = 5) const int kPredicatedWorldWalk = 1;
 // Frames with entities and mirror bounces trace every ray (primary, shadow, mirror) through one call
-// of traceScene, so the BVH walk and the entity DDA are inlined once instead of four times: 96-128
-// registers fewer, measured on an H100 at 4K for 10 / 100 / 1,000 / 10,000 entities 2.41 / 3.16 /
-// 4.91 / 8.66 ms against 2.29 / 3.41 / 6.21 / 8.32. Without entities (72 against 64 registers, 1.85
-// against 1.74 ms) and with shadows alone (2.06 against 1.73 ms for 10 entities) the unrolled loop
-// wins, as it did last session for the world alone.
+// of traceScene: the BVH walk and the entity DDA are inlined once instead of four times, and lanes of a
+// warp that are at different rays of their pixel run that one copy together instead of each copy in
+// turn. Measured on an H100 at 4K for 10 / 100 / 1,000 / 10,000 entities: 2.41 / 3.16 / 4.91 / 8.66 ms
+// against 2.29 / 3.41 / 6.21 / 8.32 unrolled (128 against 96 registers). Without entities (72 against
+// 64 registers, 1.85 against 1.74 ms) and with shadows alone (2.06 against 1.73 ms for 10 entities)
+// the unrolled loop wins, as it did last session for the world alone.
 layout(constant_id = 6) const int kSingleTraceSite = 0;
 
 layout(set = 0, binding = 0) uniform utexture3D worldVolume;
