@@ -1,5 +1,6 @@
-// Beam pre-pass: one invocation per raycast workgroup tile (RAYCAST_GROUP_X x RAYCAST_GROUP_Y pixels)
-// proves a distance before which no primary ray of the tile can hit the world, so those rays start
+// Beam pre-pass: per beam tile (params.beam.x x params.beam.x raycast workgroups of RAYCAST_GROUP_X x
+// RAYCAST_GROUP_Y pixels; the renderer picks the edge by resolution) a few invocations together
+// prove a distance before which no primary ray of the tile can hit the world, so those rays start
 // there instead of each walking the empty cells above the ground on its own.
 //
 // Why it is conservative: every pixel-centre ray of the tile lies in the cone around the tile's

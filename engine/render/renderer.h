@@ -61,8 +61,8 @@ private:
     gpu::Image color_, filtered_;
     gpu::Buffer depth_, heat_, params_;
     gpu::Buffer noEntities_; // bound to the entity slots when a frame has no entity pool
-    gpu::Buffer beams_;        // BeamStart per raycast tile
-    gpu::Buffer tileEntities_; // TILE_ENTITY_SLOTS ints per tile: entities the tile's cone meets
+    gpu::Buffer beams_;        // BeamStart per beam tile (sized for the finest, one raycast tile each)
+    gpu::Buffer tileEntities_; // TILE_ENTITY_SLOTS ints per beam tile: entities the tile's cone meets
     // Raycast pipeline variants by (flags, bounces, entities present), built on first use.
     struct RaycastVariant {
         uint32_t key;
