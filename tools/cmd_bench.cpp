@@ -1,8 +1,8 @@
 // `voxel bench`: the benchmark suite. GPU figures come from timestamp queries (median over many
 // frames); a table for people, --json for machines. Runs on lavapipe and on real GPUs alike; this
 // binary needs only the Vulkan loader so it can be carried to a GPU machine.
-#include <cstdlib>
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -29,6 +29,17 @@ const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n";
+
+// Renders warm-up frames for at least 200 ms of wall time: after seconds of CPU work (generating the
+// world, filling a large entity pool) a GPU's clock has dropped, and a few frames are too short for it
+// to ramp up again (seen on an H100: the first row after a 10,000-entity pool ran 2.5x slower in two
+// runs of three, the next row on the same pool did not).
+template <class Frame>
+void warmUp(Frame&& frame)
+{
+    auto start = std::chrono::steady_clock::now();
+    for (int n = 0; n < 1000 && (n < 3 || std::chrono::steady_clock::now() - start < std::chrono::milliseconds(200)); ++n) frame();
+}
 
 double median(std::vector<double> v)
 {
@@ -105,7 +116,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             s.reflections = mode.reflections;
             s.beam = mode.beam;
             s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
-            renderer.render(gpuWorld, camera, s); // warm-up
+            warmUp([&] { renderer.render(gpuWorld, camera, s); });
             if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front())
                 logInfo("raycast shader, ", mode.name, ": ", stats);
             std::vector<double> ms, beamMs;
@@ -186,8 +197,7 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
                 s.height = size.y;
                 s.reflections = reflections;
                 s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
-                // A few warm-up frames: the first after a large pool upload ran slow on an H100.
-                for (int warm = 0; warm < 3; ++warm) renderer.render(gpuWorld, &pool, camera, s);
+                warmUp([&] { renderer.render(gpuWorld, &pool, camera, s); });
                 if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front() && !fixedCoverage)
                     logInfo("raycast shader, ", count, " entities, ", reflections ? "shadows+reflection" : "shadows", ": ", stats);
                 std::vector<double> ms;
