@@ -215,7 +215,7 @@ void main()
     uint lane = gl_LocalInvocationIndex;
     uint segment = lane % uint(kSegments), slot = lane / uint(kSegments);
     ivec2 tileSize = ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) * params.beam.x;
-    ivec2 tiles = (params.image.xy + tileSize - 1) / tileSize;
+    ivec2 tiles = params.beam.yz;
     uint index = gl_WorkGroupID.x * (64u / uint(kSegments)) + slot;
     bool valid = index < uint(tiles.x * tiles.y);
     ivec2 tile = ivec2(int(index) % tiles.x, int(index) / tiles.x);

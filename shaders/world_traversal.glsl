@@ -58,11 +58,13 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
     int shift = level < 0 ? 0 : 2 + 2 * level;
     ivec3 cell = voxel >> shift;
     uint maxSteps = uint(4 * (size.x + size.y + size.z) + 64);
-    // The predicated form's view of the cell: its exit faces as floats and the level's last cell.
+    // The cell's exit faces as floats (integers times a power of two: exact) and the level's last cell.
+    // Both forms recompute them on a level change; the predicated step keeps `face` current, the
+    // indexed step updates `tMax[axis]` alone.
     float edge = float(1 << shift);
-    vec3 face = (vec3(cell + ahead)) * edge;
+    vec3 face = vec3(cell + ahead) * edge;
     uvec3 lastCell = uvec3((size - 1) >> shift);
-    vec3 tMax = predicated ? (face - o) * invD : (vec3((cell + ahead) << shift) - o) * invD;
+    vec3 tMax = (face - o) * invD;
     ivec4 wordKey = ivec4(-1); // indexed form: group and level of the word in `word`
     uvec2 word = predicated && level >= 0 ? occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)] : uvec2(0u);
 
@@ -81,16 +83,12 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
                 // within the volume: the point may round just outside a partial cell at its edge).
                 level--;
                 shift -= 2;
-                cell = clamp(ivec3(floor(o + d * t)) >> shift, cell << 2, min((cell << 2) + 3, (size - 1) >> shift));
-                if (predicated) {
-                    edge *= 0.25;
-                    face = vec3(cell + ahead) * edge;
-                    lastCell = uvec3((size - 1) >> shift);
-                    tMax = (face - o) * invD;
-                    if (level >= 0) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
-                } else {
-                    tMax = (vec3((cell + ahead) << shift) - o) * invD;
-                }
+                lastCell = uvec3((size - 1) >> shift);
+                cell = clamp(ivec3(floor(o + d * t)) >> shift, cell << 2, min((cell << 2) + 3, ivec3(lastCell)));
+                edge *= 0.25;
+                face = vec3(cell + ahead) * edge;
+                tMax = (face - o) * invD;
+                if (predicated && level >= 0) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
                 continue;
             }
         } else {
@@ -139,14 +137,10 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
         level += climb;
         shift += 2 * climb;
         cell >>= 2 * climb;
-        if (predicated) {
-            edge = float(1 << shift);
-            face = vec3(cell + ahead) * edge;
-            lastCell = uvec3((size - 1) >> shift);
-            tMax = (face - o) * invD;
-            word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
-        } else {
-            tMax = (vec3((cell + ahead) << shift) - o) * invD;
-        }
+        edge = float(1 << shift);
+        face = vec3(cell + ahead) * edge;
+        lastCell = uvec3((size - 1) >> shift);
+        tMax = (face - o) * invD;
+        if (predicated) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
     }
 }

@@ -130,7 +130,7 @@ struct RenderParams {
     vec4 skyColor;                      /* rgb zenith colour; w: ambient term */
     ivec4 image;                        /* x: width, y: height, z: RENDER_FLAG_*, w: reflection bounces */
     ivec4 entities;                     /* x: entity count, y: BVH node count */
-    ivec4 beam;                         /* x: beam tile edge in raycast tiles, y: beam tiles per row */
+    ivec4 beam;                         /* x: beam tile edge in raycast tiles, y, z: beam tiles per row, column */
     OctreeInfo octree;
     OccupancyInfo occupancy;
 };
