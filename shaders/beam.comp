@@ -39,6 +39,7 @@ layout(std430, set = 0, binding = 4) readonly buffer BvhNodes { BvhNode bvhNodes
 layout(std430, set = 0, binding = 5) readonly buffer BvhEntities { int bvhEntities[]; };
 layout(std430, set = 0, binding = 6) writeonly buffer TileEntities { int tileEntities[]; };
 layout(std430, set = 0, binding = 7) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
+layout(std430, set = 0, binding = 8) readonly buffer EntityRecords { EntityRecord entities[]; };
 
 #define OCTREE params.octree
 #include "camera_ray.glsl"
@@ -92,23 +93,31 @@ bool anySolidCell(vec3 lo, vec3 hi)
     return solid;
 }
 
-// Whether the cone can meet the box: a point p of the box inside the cone lies within
-// |p - o| tan(theta) of the axis, so the axis passes through the box grown by that much.
-bool coneMeetsBox(vec3 o, vec3 d, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
+// Where the cone can first meet the box, kHuge if it cannot: a point p of the box inside the cone
+// lies within |p - o| tan(theta) of the axis, so the axis passes through the box grown by that
+// much, and it enters that grown box no later than at p's projection on it, no further than |p - o|.
+float coneEntry(vec3 o, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
 {
     vec3 farCorner = max(abs(lo - o), abs(hi - o));
     float grow = length(farCorner) * tanTheta + 0.01;
     vec3 t0 = (lo - grow - o) * invD, t1 = (hi + grow - o) * invD;
     vec3 tn = min(t0, t1), tf = max(t0, t1);
-    return max(max(tn.x, tn.y), max(tn.z, 0.0)) <= min(min(tf.x, tf.y), tf.z);
+    float entry = max(max(tn.x, tn.y), max(tn.z, 0.0));
+    return entry <= min(min(tf.x, tf.y), tf.z) ? entry : kHuge;
 }
 
 // The entities whose boxes the tile's cone meets, so its primary rays test those alone instead of
-// each walking the BVH. More than fit: -1, and the rays walk the BVH.
+// each walking the BVH, nearest first (rays that take the entities before the world find their
+// closest hit early and skip the rest cheaply). The BVH walk finds the leaves whose boxes the cone
+// meets; each entity of such a leaf is then tested with its own rotated box, in its local space
+// (the rotation keeps distances, so the same grown-box argument holds there). More than fit: -1,
+// and the rays walk the BVH.
 void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
 {
     int base = int(tileIndex) * TILE_ENTITY_SLOTS;
     int found = 0;
+    int ids[TILE_ENTITY_SLOTS - 1];
+    float keys[TILE_ENTITY_SLOTS - 1];
     if (params.entities.x > 0) {
         vec3 invD = safeInverse(d);
         int stack[BVH_STACK_SIZE];
@@ -117,9 +126,10 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
         for (;;) {
             if (link >= 0) {
                 BvhNode node = bvhNodes[link];
-                bool hit0 = coneMeetsBox(o, d, invD, tanTheta, node.min0.xyz, node.max0.xyz);
-                bool hit1 = coneMeetsBox(o, d, invD, tanTheta, node.min1.xyz, node.max1.xyz);
+                float t0 = coneEntry(o, invD, tanTheta, node.min0.xyz, node.max0.xyz);
+                float t1 = coneEntry(o, invD, tanTheta, node.min1.xyz, node.max1.xyz);
                 int link0 = floatBitsToInt(node.min0.w), link1 = floatBitsToInt(node.min1.w);
+                bool hit0 = t0 < kHuge, hit1 = t1 < kHuge;
                 if (hit0 && hit1 && top < BVH_STACK_SIZE) stack[top++] = link1;
                 if (hit0 || hit1) {
                     link = hit0 ? link0 : link1;
@@ -129,20 +139,37 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
                 int packed = ~link;
                 int first = packed >> BVH_LEAF_COUNT_BITS;
                 int count = packed & ((1 << BVH_LEAF_COUNT_BITS) - 1);
-                if (found + count > TILE_ENTITY_SLOTS - 1) {
-                    found = -1;
-                    break;
+                for (int i = 0; i < count; ++i) {
+                    int entity = bvhEntities[first + i];
+                    vec4 row0 = entities[entity].worldToLocal[0], row1 = entities[entity].worldToLocal[1], row2 = entities[entity].worldToLocal[2];
+                    vec3 localO = vec3(dot(row0.xyz, o), dot(row1.xyz, o), dot(row2.xyz, o)) + vec3(row0.w, row1.w, row2.w);
+                    vec3 localD = vec3(dot(row0.xyz, d), dot(row1.xyz, d), dot(row2.xyz, d));
+                    float key = coneEntry(localO, safeInverse(localD), tanTheta, vec3(0.0), vec3(entities[entity].size.xyz));
+                    if (key >= kHuge) continue;
+                    if (found == TILE_ENTITY_SLOTS - 1) {
+                        found = -1;
+                        break;
+                    }
+                    // Insertion by entry: equal keys keep the BVH's order.
+                    int at = found;
+                    while (at > 0 && keys[at - 1] > key) {
+                        ids[at] = ids[at - 1];
+                        keys[at] = keys[at - 1];
+                        at--;
+                    }
+                    ids[at] = entity;
+                    keys[at] = key;
+                    found++;
                 }
-                for (int i = 0; i < count; ++i) tileEntities[base + 1 + found + i] = bvhEntities[first + i];
-                found += count;
+                if (found < 0) break;
             }
             if (top == 0) break;
             link = stack[--top];
         }
     }
+    for (int i = 0; i < found; ++i) tileEntities[base + 1 + i] = ids[i];
     tileEntities[base] = found;
 }
-
 
 // Walks the axis through the pyramid from tFrom (starting in `voxel`) to tTo. Returns where it had to
 // stop, or kHuge when it proved the whole segment (or left the grown volume).

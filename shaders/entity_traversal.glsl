@@ -2,7 +2,7 @@
 // among the world and all entities. Expects traversal.glsl and the bindings `entities`
 // (EntityRecord[]), `bvhNodes` (BvhNode[]), `bvhEntities` (int[]), `entityVoxels` (uint[]),
 // `entityCounts` (uint[]) and `tileEntities` (int[]), and the entity/node counts as ENTITY_COUNT and
-// BVH_NODE_COUNT.
+// BVH_NODE_COUNT, and ENTITIES_FIRST (0 or 1, see traceScene).
 //
 // Each ray enters an entity in that entity's local space (rotation is orthonormal, so distances
 // along the ray are the same in both spaces) and runs the exact DDA there: rotated entities are as
@@ -106,25 +106,46 @@ bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity,
 // Closest hit (or, with anyHit, the first found) from o along unit d. A secondary ray that leaves a
 // surface passes where it came from: startEntity (-1 world) and the empty cell `start` in that
 // volume's space, so it never re-hits its own voxel. The world is searched from worldStart on (the
-// beam pass proves it empty before), starting at occupancy level worldLevel (-1: the default);
-// entities from 0, from the tile's list of candidates when tileList >= 0 (TILE_ENTITY_SLOTS ints in
-// `tileEntities`: a count, -1 for too many, then the entities the tile's cone meets) and through
-// the BVH otherwise.
-SceneHit traceScene(vec3 o, vec3 d, float worldStart, int worldLevel, int tileList, bool secondary, int startEntity, ivec3 start, bool useOctree,
-                    bool anyHit)
+// beam pass proves it empty before) up to worldEnd (the sun height map proves it empty after; < 0:
+// not at all), starting at occupancy level worldLevel (-1: the default);
+// entities from 0, from a list of candidates when tileList >= 0 (TILE_ENTITY_SLOTS ints in
+// `tileEntities`: a count, -1 or more than fit for too many, then the entities: those a beam tile's
+// cone meets, or for a shadow ray those of its sun grid cell) and through the BVH otherwise.
+SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldLevel, int tileList, bool secondary, int startEntity, ivec3 start,
+                    bool useOctree, bool anyHit)
 {
     SceneHit best;
+    best.r = noHit();
+    best.entity = -1;
+    best.steps = 0u;
+    best.normal = vec3(0.0);
+    float tBest = kHuge;
+    int listed = tileList >= 0 && ENTITY_COUNT > 0 ? tileEntities[tileList] : -1;
+    bool fromList = listed >= 0 && listed < TILE_ENTITY_SLOTS;
+    // Closest-hit rays with a list (primary rays) may take its entities first (ENTITIES_FIRST): then
+    // the world walk ends at the nearest entity hit, and pixels an entity covers skip the ground
+    // behind it. The world wins ties either way, so both orders give the same hit.
+    bool entitiesFirst = ENTITIES_FIRST != 0 && fromList && !anyHit;
+    if (entitiesFirst) {
+        for (int i = 0; i < listed; ++i) traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, false, best, tBest);
+        worldEnd = min(worldEnd, tBest);
+    }
     bool inWorld = secondary && startEntity < 0;
     // The world through its occupancy pyramid; plain mode (no acceleration) by the voxel DDA alone.
-    best.r = useOctree ? traceWorld(o, d, worldStart, kHuge, inWorld, start, worldLevel)
-                       : traceVolume(o, d, worldStart, kHuge, inWorld, start, false, -1);
-    best.entity = -1;
-    best.steps = best.r.steps;
-    best.normal = best.r.hit ? faceNormal(best.r, d) : vec3(0.0);
-    float tBest = best.r.hit ? best.r.t : kHuge;
-    if ((anyHit && best.r.hit) || ENTITY_COUNT == 0) return best;
-    int listed = tileList >= 0 ? tileEntities[tileList] : -1;
-    if (listed >= 0) {
+    TraceResult world = noHit();
+    if (worldEnd >= 0.0 && worldEnd >= worldStart) {
+        if (useOctree) world = traceWorld(o, d, worldStart, worldEnd, inWorld, start, worldLevel);
+        else world = traceVolume(o, d, worldStart, worldEnd, inWorld, start, false, -1);
+    }
+    best.steps += world.steps;
+    if (world.hit && world.t <= tBest) {
+        best.r = world;
+        best.entity = -1;
+        best.normal = faceNormal(world, d);
+        tBest = world.t;
+    }
+    if (entitiesFirst || (anyHit && best.r.hit) || ENTITY_COUNT == 0) return best;
+    if (fromList) {
         for (int i = 0; i < listed; ++i)
             if (traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, anyHit, best, tBest)) return best;
         return best;

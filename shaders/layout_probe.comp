@@ -7,7 +7,12 @@
 
 layout(local_size_x = 1) in;
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
-layout(std430, set = 0, binding = 1) writeonly buffer Echo { vec4 floats[6]; ivec4 ints[5 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS + 1]; };
+layout(std430, set = 0, binding = 1) writeonly buffer Echo {
+    vec4 floats[6];
+    ivec4 ints[5 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS + 1];
+    vec4 sunAxes[2];
+    ivec4 sunMap;
+};
 layout(std430, set = 0, binding = 2) readonly buffer Nodes { BvhNode nodes[2]; };
 layout(std430, set = 0, binding = 3) writeonly buffer NodeEcho { vec4 nodeFields[8]; };
 
@@ -27,6 +32,9 @@ void main()
     for (int l = 0; l < VOXEL_MAX_LEVELS; ++l) ints[5 + l] = params.octree.levels[l];
     for (int l = 0; l < OCCUPANCY_MAX_LEVELS; ++l) ints[5 + VOXEL_MAX_LEVELS + l] = params.occupancy.levels[l];
     ints[5 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS] = params.occupancy.counts;
+    sunAxes[0] = params.sunAxisU;
+    sunAxes[1] = params.sunAxisV;
+    sunMap = params.sunMap;
     for (int i = 0; i < 2; ++i) {
         nodeFields[4 * i + 0] = nodes[i].min0;
         nodeFields[4 * i + 1] = nodes[i].max0;

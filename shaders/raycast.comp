@@ -30,6 +30,8 @@ layout(constant_id = 5) const int kPredicatedWorldWalk = 1;
 // 64 registers, 1.85 against 1.74 ms) and with shadows alone (2.06 against 1.73 ms for 10 entities)
 // the unrolled loop wins, as it did last session for the world alone.
 layout(constant_id = 6) const int kSingleTraceSite = 0;
+// Primary rays with a tile list trace its entities before the world (entity_traversal.glsl).
+layout(constant_id = 7) const int kEntitiesFirst = 0;
 
 layout(set = 0, binding = 0) uniform utexture3D worldVolume;
 layout(set = 0, binding = 13, r8ui) uniform readonly uimage3D worldStorage; // the same image
@@ -47,6 +49,7 @@ layout(std430, set = 0, binding = 10) readonly buffer EntityVoxels { uint entity
 layout(std430, set = 0, binding = 11) readonly buffer EntityCounts { uint entityCounts[]; };
 layout(std430, set = 0, binding = 12) readonly buffer Beams { BeamStart beams[]; };
 layout(std430, set = 0, binding = 15) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
+layout(std430, set = 0, binding = 16) readonly buffer SunHeights { uint sunHeights[]; };
 
 #define OCTREE params.octree
 #define OCCUPANCY params.occupancy
@@ -56,6 +59,7 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 #define ENTITY_COUNT (kHasEntities != 0 ? params.entities.x : 0)
 #define PREDICATED_WORLD_WALK kPredicatedWorldWalk
 #define BVH_NODE_COUNT params.entities.y
+#define ENTITIES_FIRST kEntitiesFirst
 
 #include "traversal.glsl"
 #include "world_traversal.glsl"
@@ -66,6 +70,31 @@ vec3 skyColor(vec3 d)
 {
     float h = clamp(d.y * 0.5 + 0.5, 0.0, 1.0);
     return mix(vec3(0.85, 0.88, 0.92), params.skyColor.rgb, h);
+}
+
+// Where p falls in the sun height map, in texels (voxel_types.h).
+vec2 sunMapCoordinates(vec3 p) { return vec2(dot(p, params.sunAxisU.xyz) + params.sunAxisU.w, dot(p, params.sunAxisV.xyz) + params.sunAxisV.w); }
+
+// How far a shadow ray from p may meet the world: beyond the highest solid point in its sun height
+// map texel it is above everything. kHuge without a map; < 0 where nothing solid lies on its line.
+// The margin covers the rounding of p and of the walk's distances.
+float shadowWorldEnd(vec3 p)
+{
+    if (params.sunMap.x == 0) return kHuge;
+    ivec2 texel = ivec2(floor(sunMapCoordinates(p)));
+    if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, params.sunMap.xy))) return -1.0;
+    float height = uintBitsToFloat(sunHeights[texel.y * params.sunMap.x + texel.x]);
+    return height - (dot(p, params.sunDirection.xyz) - params.sunDirection.w) + 0.05;
+}
+
+// The sun grid list of the entities a shadow ray from p may meet (voxel_types.h); -1: walk the BVH
+// (no grid this frame, or p outside it).
+int shadowEntityList(vec3 p)
+{
+    if (params.entities.z < 0) return -1;
+    ivec2 cell = ivec2(floor(sunMapCoordinates(p) / float(SUN_CELL_TEXELS)));
+    if (any(lessThan(cell, ivec2(0))) || any(greaterThanEqual(cell, params.sunMap.zw))) return -1;
+    return params.entities.z + (cell.y * params.sunMap.z + cell.x) * TILE_ENTITY_SLOTS;
 }
 
 // Adds a hit's light (sky light from above keeps faces in shadow readable; the sun where `lit`) to
@@ -87,7 +116,15 @@ void main()
         if (gl_LocalInvocationIndex < OCCUPANCY_MAX_LEVELS) levelTable[gl_LocalInvocationIndex] = params.occupancy.levels[gl_LocalInvocationIndex];
         barrier();
     }
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    // Octree mode takes the workgroups from the image's bottom row up: a GPU starts workgroups in the
+    // order of their index, the ground (the long walks) usually fills the bottom of a picture and the
+    // sky (no walk at all) the top, so the long ones start first and short ones fill the end of the
+    // frame. Plain mode walks longest through the sky and keeps the top-down order. (H100, thesis
+    // scene: 4K primary rays 0.619 against 0.681 ms, 720x416 0.146 against 0.163; plain 720x416
+    // 0.97 against 0.81.) The image is the same either way.
+    bool bottomUp = (kFlags & RENDER_FLAG_OCTREE) != 0;
+    uvec2 group = uvec2(gl_WorkGroupID.x, bottomUp ? gl_NumWorkGroups.y - 1u - gl_WorkGroupID.y : gl_WorkGroupID.y);
+    ivec2 pixel = ivec2(group * uvec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) + gl_LocalInvocationID.xy);
     ivec2 imageSize = params.image.xy;
     if (pixel.x >= imageSize.x || pixel.y >= imageSize.y) return;
 
@@ -114,7 +151,7 @@ void main()
     int worldLevel = -1;
     int tileList = -1;
     if (beam) {
-        uint tile = (gl_WorkGroupID.y / uint(params.beam.x)) * uint(params.beam.y) + gl_WorkGroupID.x / uint(params.beam.x);
+        uint tile = (group.y / uint(params.beam.x)) * uint(params.beam.y) + group.x / uint(params.beam.x);
         tileList = ENTITY_COUNT > 0 ? int(tile) * TILE_ENTITY_SLOTS : -1;
         BeamStart b = beams[tile];
         worldStart = max(0.0, b.t - 0.01 - 1e-5 * b.t);
@@ -136,8 +173,9 @@ void main()
         int rays = 2 * (params.image.w + 1);
         for (int k = 0; k < rays; ++k) {
             bool first = bounce == 0 && !shadowRay;
-            SceneHit hit = traceScene(rayO, rayD, first ? worldStart : 0.0, first ? worldLevel : -1, first ? tileList : -1, secondary || shadowRay,
-                                      fromEntity, start, useOctree, shadowRay);
+            SceneHit hit = traceScene(rayO, rayD, first ? worldStart : 0.0, shadowRay ? shadowWorldEnd(rayO) : kHuge, first ? worldLevel : -1,
+                                      shadowRay ? shadowEntityList(rayO) : (first ? tileList : -1), secondary || shadowRay, fromEntity, start,
+                                      useOctree, shadowRay);
             steps += hit.steps;
             bool lit;
             if (!shadowRay) {
@@ -177,8 +215,8 @@ void main()
     } else {
         // Primary and mirror rays here, shadow rays inside, the loop unrolled by the compiler.
         for (int bounce = 0; bounce <= bounces; ++bounce) {
-            SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, bounce == 0 ? worldLevel : -1, bounce == 0 ? tileList : -1, secondary,
-                                      fromEntity, start, useOctree, false);
+            SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, kHuge, bounce == 0 ? worldLevel : -1, bounce == 0 ? tileList : -1,
+                                      secondary, fromEntity, start, useOctree, false);
             steps += hit.steps;
             if (!hit.r.hit) {
                 radiance += throughput * skyColor(d);
@@ -191,7 +229,7 @@ void main()
             float diffuse = max(dot(n, sun), 0.0);
             bool lit = diffuse > 0.0;
             if (shadows && lit) {
-                SceneHit blocker = traceScene(p, sun, 0.0, -1, -1, true, hit.entity, hit.r.previous, useOctree, true);
+                SceneHit blocker = traceScene(p, sun, 0.0, shadowWorldEnd(p), -1, shadowEntityList(p), true, hit.entity, hit.r.previous, useOctree, true);
                 steps += blocker.steps;
                 lit = !blocker.r.hit;
             }

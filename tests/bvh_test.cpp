@@ -371,6 +371,9 @@ TEST_F(GpuTest, ManyEntitiesMatchCpuReference)
 
     const int w = 96, h = 72;
     Renderer renderer(context(), w, h);
+    Renderer ordered[2] = {Renderer(context(), w, h), Renderer(context(), w, h)};
+    ordered[0].setEntitiesFirst(false);
+    ordered[1].setEntitiesFirst(true);
     const glm::vec3 sun = glm::normalize(glm::vec3(0.4f, 1.0f, 0.25f));
     size_t compared = 0, shadowMismatches = 0, shadowed = 0;
     for (int trial = 0; trial < 3; ++trial) {
@@ -400,6 +403,12 @@ TEST_F(GpuTest, ManyEntitiesMatchCpuReference)
         s.reflections = 1;
         renderer.render(gpuWorld, &pool, camera, s);
         EXPECT_EQ(renderer.readColor(), color) << "trial " << trial;
+        // Primary rays may take their tile's entities before the world or after it: the same hits.
+        for (int first = 0; first < 2; ++first) {
+            ordered[first].render(gpuWorld, &pool, camera, s);
+            EXPECT_EQ(ordered[first].readColor(), color) << "trial " << trial << ", entities first " << first;
+            EXPECT_EQ(ordered[first].readDepth(), depth) << "trial " << trial << ", entities first " << first;
+        }
         s.reflections = 0;
         std::vector<double> reference = referenceDepth(world, cpu, camera, w, h);
         EXPECT_LE(test::depthMismatches(depth, reference, 2e-3, 2e-4), 8u) << "trial " << trial; // 0 on lavapipe

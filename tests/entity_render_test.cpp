@@ -43,6 +43,9 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
     for (int z = 0; z < 64; ++z)
         for (int x = 0; x < 64; ++x)
             for (int y = 0; y < 6 + (x + z) % 5; ++y) world.set({x, y, z}, 1);
+    // A thin wall through the middle hides some entities behind the world and cuts through others.
+    for (int z = 8; z < 56; ++z)
+        for (int y = 0; y < 30; ++y) world.set({31, y, z}, 2);
 
     std::vector<VoxelVolume> volumes;
     volumes.push_back(makeSphereVolume(6.5f, 4));
@@ -59,7 +62,10 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
     for (const auto& v : volumes) handles.push_back(pool.add(v));
 
     const int w = 96, h = 72;
-    Renderer renderer(context(), w, h);
+    // Primary rays take their tile's entities after the world or before it (Renderer::setEntitiesFirst).
+    Renderer renderers[2] = {Renderer(context(), w, h), Renderer(context(), w, h)};
+    renderers[1].setEntitiesFirst(true);
+    renderers[0].setEntitiesFirst(false);
     size_t bad = 0, total = 0, entityPixels = 0;
     for (int trial = 0; trial < 8; ++trial) {
         std::vector<CpuEntity> cpu;
@@ -90,13 +96,15 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
         RenderSettings s;
         s.width = w;
         s.height = h;
-        renderer.render(gpuWorld, &pool, camera, s);
-        std::vector<float> depth = renderer.readDepth();
         std::vector<double> reference = referenceDepth(world, cpu, camera, w, h);
-        size_t b = test::depthMismatches(depth, reference, 2e-3, 2e-4);
-        EXPECT_LE(b, 8u) << "trial " << trial;
-        bad += b;
-        total += depth.size();
+        for (Renderer& renderer : renderers) {
+            renderer.render(gpuWorld, &pool, camera, s);
+            std::vector<float> depth = renderer.readDepth();
+            size_t b = test::depthMismatches(depth, reference, 2e-3, 2e-4);
+            EXPECT_LE(b, 8u) << "trial " << trial << ", entities first " << (&renderer == &renderers[1]);
+            bad += b;
+            total += depth.size();
+        }
         CameraBasis basis = cameraBasis(camera);
         for (int y = 0; y < h; y += 4)
             for (int x = 0; x < w; x += 4) {

@@ -18,7 +18,7 @@ TEST_F(GpuTest, RenderParamsLayoutMatchesShader)
 {
     static_assert(sizeof(gpu::OctreeInfo) == 16 * (2 + VOXEL_MAX_LEVELS));
     static_assert(sizeof(gpu::OccupancyInfo) == 16 * (1 + OCCUPANCY_MAX_LEVELS));
-    static_assert(sizeof(gpu::RenderParams) == 16 * 9 + sizeof(gpu::OctreeInfo) + sizeof(gpu::OccupancyInfo));
+    static_assert(sizeof(gpu::RenderParams) == 16 * 12 + sizeof(gpu::OctreeInfo) + sizeof(gpu::OccupancyInfo));
     static_assert(sizeof(gpu::EntityRecord) == 16 * 10);
     static_assert(sizeof(gpu::BvhNode) == 64);
     // The beam pass's structs: only 16-byte vectors (std140 uniform) and four scalars (std430).
@@ -31,10 +31,13 @@ TEST_F(GpuTest, RenderParamsLayoutMatchesShader)
     for (int i = 0; i < 24; ++i) f[i] = float(i) + 0.5f;
     int* n = reinterpret_cast<int*>(&params.image);
     for (int i = 0; i < 4 * (6 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS); ++i) n[i] = 1000 + i;
+    params.sunAxisU = glm::vec4(0.25f, -1.5f, 2.75f, 4.0f);
+    params.sunAxisV = glm::vec4(-0.5f, 8.25f, 3.5f, -7.0f);
+    params.sunMap = glm::ivec4(11, 22, 33, 44);
 
     gpu::Buffer uniform(context(), {sizeof(params), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryUsage::HostVisible, "params"});
     uniform.upload(&params, sizeof(params));
-    const size_t echoBytes = 16 * (6 + 6 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS);
+    const size_t echoBytes = 16 * (6 + 6 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS + 3);
     gpu::Buffer echo(context(), {echoBytes});
     gpu::BvhNode nodes[2];
     float* nf = reinterpret_cast<float*>(nodes);

@@ -138,9 +138,15 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
                                    median(beamMs) > 0.0 ? concat("beam passes ", median(beamMs), " ms; ") : std::string(), "thesis scene ", n, "^3; median of ", frames,
                                    mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
         }
+        if (size == sizes.front()) {
+            size_t bytes = renderer.worldStructureBytes(gpuWorld);
+            rows.push_back({"memory", "renderer structures overhead", 100.0 * double(bytes) / double(volumeBytes), "%",
+                            concat(n, "^3 world, ", bytes, " bytes: beam pyramid, sun height map (", renderer.sunMapTexel(),
+                                   "-voxel texels), build scratch")});
+        }
         if (size != sizes.back()) continue;
         // What a frame after an edit pays on top: the structures derived from the voxels and counts
-        // (occupancy pyramid, then the beam pyramid from it) are rebuilt once.
+        // (occupancy pyramid, then the beam pyramid and the sun height map from it) are rebuilt once.
         RenderSettings s;
         s.width = size.x;
         s.height = size.y;
@@ -151,7 +157,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             rebuild.push_back(renderer.render(gpuWorld, camera, s).rebuildMs);
         }
         rows.push_back({"render", "rebuild after an edit", median(rebuild), "ms",
-                        concat("occupancy pyramid from the voxels, beam pyramid from it; thesis scene ", n, "^3; median of ", frames)});
+                        concat("occupancy pyramid from the voxels, beam pyramid from it, sun height map; thesis scene ", n, "^3; median of ", frames)});
     }
 }
 

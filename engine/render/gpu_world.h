@@ -38,6 +38,7 @@ public:
         markVoxelsChanged();
     }
     gpu::Buffer& octreeCounts() { return counts_; }
+    const gpu::Buffer& octreeCounts() const { return counts_; }
 
     // Every pass that writes the voxels says so (uploads, edits and swaps do it here), so structures
     // derived from them, the occupancy pyramid and the renderer's beam pyramid, know to rebuild.

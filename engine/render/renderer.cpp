@@ -10,6 +10,8 @@
 #include "shaders/beam_pyramid_comp.h"
 #include "shaders/median_comp.h"
 #include "shaders/raycast_comp.h"
+#include "shaders/sun_entities_comp.h"
+#include "shaders/sun_map_comp.h"
 
 namespace voxel {
 namespace {
@@ -25,7 +27,7 @@ gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            0,
                            "raycast",
                            std::move(specialization)};
@@ -58,7 +60,50 @@ gpu::PipelineDesc beamPyramidDesc(uint32_t pass)
             {pass}};
 }
 
+gpu::PipelineDesc sunMapDesc(uint32_t pass)
+{
+    return {spirv_sun_map,
+            {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+            0,
+            pass == 0 ? "sun map full cells" : "sun map heights",
+            {pass}};
+}
+
+// Texels per side of the sun height map for any sun direction: a box's projection onto a line is
+// at most its diagonal long, plus one texel of padding on each side and one for rounding up.
+int sunMapMaxTexels(glm::ivec3 size, float texel) { return int(std::ceil(glm::length(glm::vec3(size)) / texel)) + 3; }
+
 } // namespace
+
+SunMapFrame sunMapFrame(glm::ivec3 size, glm::vec3 sunDirection, float texel)
+{
+    glm::dvec3 s = glm::normalize(glm::dvec3(sunDirection));
+    // The plane's axes from the world axis least aligned with the sun, so the cross product is well conditioned.
+    glm::dvec3 a = glm::abs(s);
+    glm::dvec3 least = a.x <= a.y && a.x <= a.z ? glm::dvec3(1, 0, 0) : (a.y <= a.z ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1));
+    glm::dvec3 u = glm::normalize(glm::cross(s, least));
+    glm::dvec3 v = glm::cross(s, u);
+    glm::dvec2 lo(1e300), hi(-1e300);
+    double depth = 1e300;
+    for (int corner = 0; corner < 8; ++corner) {
+        glm::dvec3 p((corner & 1) ? size.x : 0, (corner & 2) ? size.y : 0, (corner & 4) ? size.z : 0);
+        glm::dvec2 q(glm::dot(p, u), glm::dot(p, v));
+        lo = glm::min(lo, q);
+        hi = glm::max(hi, q);
+        depth = std::min(depth, glm::dot(p, s));
+    }
+    SunMapFrame frame;
+    double scale = 1.0 / double(texel);
+    // One texel of padding before the volume's projection and after it.
+    frame.axisU = glm::vec4(glm::vec3(u * scale), float(1.0 - lo.x * scale));
+    frame.axisV = glm::vec4(glm::vec3(v * scale), float(1.0 - lo.y * scale));
+    frame.texels = glm::ivec2(glm::ceil((hi - lo) * scale)) + 3;
+    frame.depthOrigin = float(depth - 1.0);
+    int limit = sunMapMaxTexels(size, texel);
+    frame.texels = glm::min(frame.texels, glm::ivec2(limit));
+    return frame;
+}
 
 int Renderer::beamTileScale() const
 {
@@ -70,6 +115,15 @@ int Renderer::beamTileScale() const
     if (onCpuDevice()) return 1;
     return std::max(1, (height_ + 540) / 1080);
 }
+
+void Renderer::setSunMapTexel(float texel)
+{
+    require(texel == 0.0f || (texel >= 0.5f && texel <= 64.0f), "render: sun map texel must be 0 (off) or 0.5..64 voxels");
+    sunMapTexel_ = texel;
+    sets_.clear(); // their maps are sized by the texel edge; rebuilt on the next frame
+}
+
+void Renderer::setEntitiesFirst(bool first) { entitiesFirst_ = first ? 1 : 0; }
 
 void Renderer::setPredicatedWorldWalk(bool predicated) { predicatedWorldWalk_ = predicated ? 1 : 0; }
 
@@ -89,15 +143,21 @@ uint32_t Renderer::beamSegments() const
 gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities)
 {
     bool predicated = predicatedWorldWalk_ >= 0 ? predicatedWorldWalk_ != 0 : !onCpuDevice();
-    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17;
+    // Frames with entities and mirror bounces trace every ray through one traceScene call (raycast.comp).
+    // Primary rays take their tile's entities before the world in the unrolled loop only (H100, 1,000
+    // entities at 4K: shadows 2.82 ms with them first against 3.02 after the world; with a reflection,
+    // through the one call site, 4.93 against 4.23).
+    bool singleTraceSite = entities && bounces > 0;
+    bool entitiesFirst = entitiesFirst_ >= 0 ? entitiesFirst_ != 0 : !singleTraceSite;
+    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
     // Per-device choices measured in docs/benchmarks.md (see raycast.comp).
     uint32_t gpuDevice = onCpuDevice() ? 0u : 1u;
-    uint32_t singleTraceSite = entities && bounces > 0 ? 1u : 0u;
     variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, gpuDevice,
-                                                                          1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite}))});
+                                                                          1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite ? 1u : 0u,
+                                                                          entitiesFirst ? 1u : 0u}))});
     return variants_.back().pipeline;
 }
 
@@ -120,10 +180,18 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     noEntities_ = gpu::Buffer(context, {256});
     size_t tiles = size_t((width + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X) * size_t((height + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y);
     beams_ = gpu::Buffer(context, {tiles * sizeof(gpu::BeamStart)});
-    tileEntities_ = gpu::Buffer(context, {tiles * TILE_ENTITY_SLOTS * sizeof(int32_t)});
+    tileCount_ = int(tiles);
     setBeamRefinement(onCpuDevice() ? 16 : 0);
+
     beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
     beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
+    sunFull_ = gpu::ComputePipeline(context, sunMapDesc(0));
+    sunHeights_ = gpu::ComputePipeline(context, sunMapDesc(1));
+    sunEntities_ = gpu::ComputePipeline(context, {spirv_sun_entities,
+                                                  {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                   VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                                  0,
+                                                  "sun grid entities"});
     median_ = gpu::ComputePipeline(context, {spirv_median, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}, 0, "median"});
     medianSet_ = gpu::DescriptorSet(context, median_);
     medianSet_.bind(0, color_).bind(1, filtered_);
@@ -137,7 +205,8 @@ void Renderer::setBeamRefinement(int cells)
                                                          {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
                                                           VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                                                           VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                                                          0,
                                                          "beam",
                                                          {collect, beamSegments(), uint32_t(cells)}});
@@ -156,30 +225,61 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
     bound.set = gpu::DescriptorSet(context_, raycast_);
     bound.set.bind(0, world.current()).bind(1, world.octreeCounts()).bind(2, params_).bind(3, world.palette())
         .bind(4, color_).bind(5, depth_).bind(6, heat_).bind(12, beams_)
-        .bind(13, world.current()).bind(14, tileEntities_).bind(15, world.occupancyWords());
+        .bind(13, world.current()).bind(15, world.occupancyWords());
     if (entities)
         bound.set.bind(7, entities->records()).bind(8, entities->bvhNodes()).bind(9, entities->bvhEntities())
             .bind(10, entities->voxels()).bind(11, entities->counts());
     else
         for (uint32_t b = 7; b <= 11; ++b) bound.set.bind(b, noEntities_);
+
+    // Scratch of the rebuilds (the beam pyramid's occupancy rows, then the sun map's full cells): each
+    // build writes and reads it within the frame's rebuild passes, so one buffer serves both.
     bound.pyramid = beamPyramid(world.occupancyLayout());
     bound.pyramidInfo = gpu::Buffer(context_, {sizeof(gpu::BeamPyramid), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryUsage::HostVisible, "beam pyramid"});
     bound.pyramidInfo.upload(&bound.pyramid, sizeof(bound.pyramid));
-    size_t words = size_t(std::max(1, bound.pyramid.totals.y));
-    bound.pyramidOccupied = gpu::Buffer(context_, {words * sizeof(uint32_t)});
-    bound.pyramidBits = gpu::Buffer(context_, {words * sizeof(uint32_t)});
+    size_t pyramidBytes = size_t(std::max(1, bound.pyramid.totals.y)) * sizeof(uint32_t);
+    glm::ivec3 words0 = world.occupancyLayout().wordDims(0);
+    size_t fullBytes = size_t(words0.x) * size_t(words0.y) * size_t(words0.z) * sizeof(uint64_t);
+    bound.buildScratch = gpu::Buffer(context_, {std::max(pyramidBytes, fullBytes)});
+    bound.pyramidBits = gpu::Buffer(context_, {pyramidBytes});
     bound.pyramidSet = gpu::DescriptorSet(context_, beamOccupancy_);
-    bound.pyramidSet.bind(0, world.occupancyWords()).bind(1, params_).bind(2, bound.pyramidInfo).bind(3, bound.pyramidOccupied)
+    bound.pyramidSet.bind(0, world.occupancyWords()).bind(1, params_).bind(2, bound.pyramidInfo).bind(3, bound.buildScratch)
         .bind(4, bound.pyramidBits);
+
+    // The sun height map, sized for any sun direction at the current texel edge.
+    int texels = sunMapTexel_ > 0.0f ? sunMapMaxTexels(world.size(), sunMapTexel_) : 1;
+    bound.sunHeights = gpu::Buffer(context_, {size_t(texels) * size_t(texels) * sizeof(uint32_t)});
+    bound.set.bind(16, bound.sunHeights);
+    bound.sunSet = gpu::DescriptorSet(context_, sunFull_);
+    bound.sunSet.bind(0, world.current()).bind(1, params_).bind(2, world.occupancyWords()).bind(3, bound.buildScratch).bind(4, bound.sunHeights);
+
+    // Entity lists: the beam tiles' (sized for the finest, one raycast tile each), then the sun grid's.
+    int sunCells = entities && sunMapTexel_ > 0.0f ? (texels + SUN_CELL_TEXELS - 1) / SUN_CELL_TEXELS : 0;
+    bound.sunListsFirst = tileCount_ * TILE_ENTITY_SLOTS;
+    bound.sceneLists = gpu::Buffer(context_, {(size_t(bound.sunListsFirst) + size_t(sunCells) * size_t(sunCells) * TILE_ENTITY_SLOTS) * sizeof(int32_t)});
+    bound.set.bind(14, bound.sceneLists);
+    if (entities) {
+        bound.sunEntitySet = gpu::DescriptorSet(context_, sunEntities_);
+        bound.sunEntitySet.bind(0, params_).bind(1, entities->records()).bind(2, entities->bvhEntities()).bind(3, bound.sceneLists);
+    }
+
     bound.beamSet = gpu::DescriptorSet(context_, beam_[0]);
-    bound.beamSet.bind(0, params_).bind(1, bound.pyramidInfo).bind(2, bound.pyramidBits).bind(3, beams_).bind(6, tileEntities_)
+    bound.beamSet.bind(0, params_).bind(1, bound.pyramidInfo).bind(2, bound.pyramidBits).bind(3, beams_).bind(6, bound.sceneLists)
         .bind(7, world.occupancyWords());
     if (entities)
-        bound.beamSet.bind(4, entities->bvhNodes()).bind(5, entities->bvhEntities());
+        bound.beamSet.bind(4, entities->bvhNodes()).bind(5, entities->bvhEntities()).bind(8, entities->records());
     else
-        bound.beamSet.bind(4, noEntities_).bind(5, noEntities_);
+        bound.beamSet.bind(4, noEntities_).bind(5, noEntities_).bind(8, noEntities_);
     sets_.push_back(std::move(bound));
     return sets_.back();
+}
+
+size_t Renderer::worldStructureBytes(const GpuWorld& world) const
+{
+    for (const auto& bound : sets_)
+        if (bound.counts == &world.octreeCounts())
+            return size_t(bound.pyramidBits.size() + bound.buildScratch.size() + bound.sunHeights.size());
+    return 0;
 }
 
 void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool* entities, const Camera& camera,
@@ -201,13 +301,28 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     bool beam = settings.useOctree && settings.beam && (onCpuDevice() || size_t(width_) * size_t(height_) >= kBeamMinimumGpuPixels);
     int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
-    params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), 0, 0) : glm::ivec4(0);
+    params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), -1, 0) : glm::ivec4(0, 0, -1, 0);
     int beamScale = beamTileScale();
     int beamTilesX = (width_ + RAYCAST_GROUP_X * beamScale - 1) / (RAYCAST_GROUP_X * beamScale);
     int beamTilesY = (height_ + RAYCAST_GROUP_Y * beamScale - 1) / (RAYCAST_GROUP_Y * beamScale);
     params.beam = glm::ivec4(beamScale, beamTilesX, beamTilesY, 0);
     params.octree = world.octreeInfo();
     params.occupancy = world.occupancyInfo();
+    // Shadow rays stop above the world's highest point in their sun height map texel (octree mode).
+    bool sunMap = settings.useOctree && settings.shadows && sunMapTexel_ > 0.0f;
+    if (sunMap) {
+        SunMapFrame frame = sunMapFrame(world.size(), params.sunDirection, sunMapTexel_);
+        params.sunAxisU = frame.axisU;
+        params.sunAxisV = frame.axisV;
+        params.sunMap = glm::ivec4(frame.texels, 0, 0);
+        params.sunDirection.w = frame.depthOrigin;
+    }
+    bool sunGrid = sunMap && entities && entities->entityCount() > 0;
+    if (sunGrid) {
+        params.entities.z = tileCount_ * TILE_ENTITY_SLOTS;
+        params.sunMap.z = (params.sunMap.x + SUN_CELL_TEXELS - 1) / SUN_CELL_TEXELS;
+        params.sunMap.w = (params.sunMap.y + SUN_CELL_TEXELS - 1) / SUN_CELL_TEXELS;
+    }
     // The parameters are host-visible and written before the submit; one frame in flight at a time.
     params_.upload(&params, sizeof(params));
     settingsMedian_ = settings.medianFilter;
@@ -230,7 +345,30 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         vkCmdDispatch(cmd, wordGroups, 1, 1);
         gpu::computeBarrier(cmd);
     }
+    glm::vec4 sunKey(glm::vec3(params.sunDirection), sunMapTexel_);
+    if (sunMap && (sets.sunVersion != world.version() || sets.sunKey != sunKey)) {
+        sets.sunVersion = world.version();
+        sets.sunKey = sunKey;
+        lastRebuilt_ = true;
+        glm::ivec3 words0 = world.occupancyLayout().wordDims(0);
+        sunFull_.bind(cmd, sets.sunSet.handle());
+        vkCmdDispatch(cmd, uint32_t(words0.x), uint32_t(words0.y), uint32_t(words0.z));
+        vkCmdFillBuffer(cmd, sets.sunHeights.handle(), 0, VK_WHOLE_SIZE, 0u);
+        gpu::computeBarrier(cmd);
+        sunHeights_.bind(cmd, sets.sunSet.handle()); // same layout, so the same set
+        vkCmdDispatch(cmd, uint32_t(words0.x), uint32_t(words0.y), uint32_t(words0.z));
+        gpu::computeBarrier(cmd);
+    }
     timestamps_.write(cmd, 4);
+    if (sunGrid) {
+        // Entities move every frame, so their sun grid is rebuilt every frame (inside the timed passes).
+        VkDeviceSize first = VkDeviceSize(sets.sunListsFirst) * sizeof(int32_t);
+        vkCmdFillBuffer(cmd, sets.sceneLists.handle(), first, sets.sceneLists.size() - first, 0u);
+        gpu::computeBarrier(cmd);
+        sunEntities_.bind(cmd, sets.sunEntitySet.handle());
+        vkCmdDispatch(cmd, (entities->entityCount() + 63) / 64, 1, 1);
+        gpu::computeBarrier(cmd);
+    }
     if (beam) {
         beam_[hasEntities ? 1 : 0].bind(cmd, sets.beamSet.handle());
         uint32_t tilesPerGroup = 64u / beamSegments();

@@ -18,6 +18,15 @@ struct FrameTimings {
     double totalMs = 0.0;
 };
 
+// Where the sun height map (voxel_types.h) of a world of `size` lies for one sun direction: its axes,
+// scaled to texels of `texel` voxels, and its depth origin (below every voxel, so heights are positive).
+struct SunMapFrame {
+    glm::vec4 axisU{0.0f}, axisV{0.0f}; // RenderParams.sunAxisU, sunAxisV
+    glm::ivec2 texels{0};
+    float depthOrigin = 0.0f;
+};
+SunMapFrame sunMapFrame(glm::ivec3 size, glm::vec3 sunDirection, float texel);
+
 class Renderer {
 public:
     Renderer(gpu::Context& context, int width, int height);
@@ -45,9 +54,20 @@ public:
     // Edge of a beam tile in raycast tiles (0: the per-device choice, see beamTileScale), settable so
     // tests run the GPUs' coarser tiles on lavapipe too.
     void setBeamTileScale(int scale);
+    // Texel edge of the sun height map in voxels, 0: no map (shadow rays walk on to the volume's
+    // edge). Call between frames: the per-world maps are reallocated.
+    void setSunMapTexel(float texel);
+    float sunMapTexel() const { return sunMapTexel_; }
+    // Whether primary rays trace their tile's entities before the world (raycast.comp); settable so
+    // tests run both orders on one device.
+    void setEntitiesFirst(bool first);
     // The world walk's form (world_traversal.glsl): predicated on GPUs, indexed on lavapipe; settable
     // so tests run both on one device.
     void setPredicatedWorldWalk(bool predicated);
+
+    // Device bytes of what the renderer derives from a world it has drawn (beam pyramid, sun height
+    // map, their build scratch); per-image buffers and entity lists not included.
+    size_t worldStructureBytes(const GpuWorld& world) const;
 
     // Driver statistics of the raycast variant the last frame used (see gpu::ContextDesc).
     std::string lastRaycastStatistics() const { return lastVariant_ ? lastVariant_->statistics() : std::string(); }
@@ -62,7 +82,7 @@ private:
     gpu::Buffer depth_, heat_, params_;
     gpu::Buffer noEntities_; // bound to the entity slots when a frame has no entity pool
     gpu::Buffer beams_;        // BeamStart per beam tile (sized for the finest, one raycast tile each)
-    gpu::Buffer tileEntities_; // TILE_ENTITY_SLOTS ints per beam tile: entities the tile's cone meets
+    int tileCount_ = 0;        // raycast tiles: the most beam tiles a frame has
     // Raycast pipeline variants by (flags, bounces, entities present), built on first use.
     struct RaycastVariant {
         uint32_t key;
@@ -73,10 +93,12 @@ private:
     int beamTileScale() const;
     int beamTileScaleSetting_ = 0;
     int predicatedWorldWalk_ = -1; // -1: the per-device choice
+    float sunMapTexel_ = 2.0f;
+    int entitiesFirst_ = -1;      // -1: the default
     // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
     bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
     std::vector<RaycastVariant> variants_;
-    gpu::ComputePipeline raycast_, median_, beamOccupancy_, beamDilation_;
+    gpu::ComputePipeline raycast_, median_, beamOccupancy_, beamDilation_, sunFull_, sunHeights_, sunEntities_;
     gpu::ComputePipeline beam_[2]; // without, with the per-tile entity lists
     gpu::DescriptorSet medianSet_;
     // Descriptor sets per (world, volume image) pair, rebuilt when the world or its current image changes.
@@ -87,8 +109,19 @@ private:
         gpu::DescriptorSet set, beamSet, pyramidSet;
         // The beam pass's dilated bit pyramid of this world (BeamPyramid in voxel_types.h).
         gpu::BeamPyramid pyramid{};
-        gpu::Buffer pyramidInfo, pyramidOccupied, pyramidBits;
+        gpu::Buffer pyramidInfo, pyramidBits;
+        gpu::Buffer buildScratch; // the beam pyramid's occupancy rows, the sun map's full cells
         uint64_t pyramidVersion = 0; // GpuWorld::version() the pyramid was built from
+        // Entity lists of TILE_ENTITY_SLOTS ints: per beam tile (the entities its cone meets), then
+        // from sunListsFirst per sun grid cell (voxel_types.h).
+        gpu::Buffer sceneLists;
+        int sunListsFirst = 0;
+        gpu::DescriptorSet sunEntitySet;
+        // The sun height map of this world and what it was built from.
+        gpu::Buffer sunHeights;
+        gpu::DescriptorSet sunSet;
+        uint64_t sunVersion = 0;
+        glm::vec4 sunKey{0.0f}; // sun direction and texel edge
     };
     std::vector<BoundSet> sets_;
     gpu::TimestampQueries timestamps_;

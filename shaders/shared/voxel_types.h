@@ -45,7 +45,8 @@
 #define RAYCAST_GROUP_X 8
 #define RAYCAST_GROUP_Y 8
 #define OCTREE_BUILD_GROUP 8
-#define TILE_ENTITY_SLOTS 16            /* per tile: a count (-1: too many, walk the BVH) and up to 15 entities */
+#define TILE_ENTITY_SLOTS 16            /* per tile: a count (-1 or above 15: too many, walk the BVH) and up to 15 entities */
+#define SUN_CELL_TEXELS 4               /* sun height map texels per side of a sun grid cell (shadow rays' entity lists) */
 
 #include "shared_prelude.h"
 VOXEL_SHARED_BEGIN
@@ -108,6 +109,22 @@ struct BeamPyramid {
     ivec4 totals;                       /* y: words, z: level count */
 };
 
+/* Sun height map (renderer, sun_map.comp): the world seen from the sun. Axes U, V span the plane
+ * perpendicular to the sun direction s (scaled by 1 / texel edge), so every shadow ray, p + t s,
+ * stays in one texel. Texel value: float bits of (h - sunDirection.w), h the highest sun depth
+ * dot(q, s) of any solid world voxel whose projection may cover the texel (0: none), so a shadow ray
+ * from p can meet the world only for t <= h - dot(p, s):
+ *
+ *   texel  = floor((dot(p, U.xyz) + U.w, dot(p, V.xyz) + V.w)),  0 <= texel < sunMap.xy
+ *   height = uintBitsToFloat(sunHeights[texel.y * sunMap.x + texel.x]) + sunDirection.w
+ *
+ * Rebuilt when the voxels or the sun direction changed.
+ *
+ * Sun grid (sun_entities.comp, frames with entities): cells of SUN_CELL_TEXELS x SUN_CELL_TEXELS
+ * texels, cell = floor(texel coordinates / SUN_CELL_TEXELS), each a list like a tile's
+ * (TILE_ENTITY_SLOTS ints from sceneLists[entities.z + (cell.y * sunMap.z + cell.x) * TILE_ENTITY_SLOTS]):
+ * the entities whose projected boxes overlap the cell, the only ones a shadow ray there can meet. */
+
 struct OccupancyInfo {
     ivec4 levels[OCCUPANCY_MAX_LEVELS]; /* xyz: word dims w_k of level k, w: first word */
     ivec4 counts;                       /* x: level count, y: total words, z: level rays start at */
@@ -126,13 +143,16 @@ struct RenderParams {
     vec4 cameraForward;                 /* unit forward */
     vec4 cameraRight;                   /* right * tan(fov/2) * width/height */
     vec4 cameraUp;                      /* up * tan(fov/2) */
-    vec4 sunDirection;                  /* unit vector towards the sun */
+    vec4 sunDirection;                  /* xyz: unit vector towards the sun; w: the sun height map's depth origin */
     vec4 skyColor;                      /* rgb zenith colour; w: ambient term */
     ivec4 image;                        /* x: width, y: height, z: RENDER_FLAG_*, w: reflection bounces */
-    ivec4 entities;                     /* x: entity count, y: BVH node count */
+    ivec4 entities;                     /* x: entity count, y: BVH node count, z: first int of the sun grid's lists (-1: none) */
     ivec4 beam;                         /* x: beam tile edge in raycast tiles, y, z: beam tiles per row, column */
     OctreeInfo octree;
     OccupancyInfo occupancy;
+    vec4 sunAxisU;                      /* sun height map texel of p: (dot(p, U.xyz) + U.w, dot(p, V.xyz) + V.w), floored */
+    vec4 sunAxisV;
+    ivec4 sunMap;                       /* x, y: texels per row, column (0: no map this frame); z, w: sun grid cells per row, column */
 };
 
 VOXEL_SHARED_END

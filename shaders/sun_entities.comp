@@ -1,0 +1,47 @@
+// Per frame: the entities each cell of the sun grid may hold, for shadow rays. The sun grid lies in
+// the sun height map's plane (voxel_types.h), SUN_CELL_TEXELS map texels to a cell, so a shadow ray
+// p + t s stays in one cell, and an entity can block it only where the projection of its box covers
+// that cell. One invocation per entity adds it to every cell its projected box overlaps (the box's
+// eight corners bound the projection), with TILE_ENTITY_SLOTS ints per cell as the tile lists have:
+// the count, then the entities. A count above the slots means too many: those rays walk the BVH.
+// The counts are cleared before.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "voxel_types.h"
+
+layout(local_size_x = 64) in;
+
+layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
+layout(std430, set = 0, binding = 1) readonly buffer EntityRecords { EntityRecord entities[]; };
+layout(std430, set = 0, binding = 2) readonly buffer BvhEntities { int bvhEntities[]; };
+layout(std430, set = 0, binding = 3) buffer SceneLists { int sceneLists[]; };
+
+void main()
+{
+    if (gl_GlobalInvocationID.x >= uint(params.entities.x)) return;
+    int entity = bvhEntities[gl_GlobalInvocationID.x];
+    vec3 size = vec3(entities[entity].size.xyz);
+    vec3 translation = vec3(entities[entity].worldToLocal[0].w, entities[entity].worldToLocal[1].w, entities[entity].worldToLocal[2].w);
+    vec4 U = params.sunAxisU, V = params.sunAxisV;
+    vec2 lo = vec2(1e30), hi = vec2(-1e30);
+    for (int corner = 0; corner < 8; ++corner) {
+        // world = R (local - t), local = R^T world + t, with R's rows in localToWorld.
+        vec3 local = vec3((corner & 1) != 0 ? size.x : 0.0, (corner & 2) != 0 ? size.y : 0.0, (corner & 4) != 0 ? size.z : 0.0) - translation;
+        vec3 world = vec3(dot(entities[entity].localToWorld[0].xyz, local), dot(entities[entity].localToWorld[1].xyz, local),
+                          dot(entities[entity].localToWorld[2].xyz, local));
+        vec2 at = vec2(dot(world, U.xyz) + U.w, dot(world, V.xyz) + V.w);
+        lo = min(lo, at);
+        hi = max(hi, at);
+    }
+    // A hundredth of a texel covers the rounding of the corners and of the rays' projections.
+    ivec2 cells = params.sunMap.zw;
+    ivec2 a = max(ivec2(floor((lo - 0.01) / float(SUN_CELL_TEXELS))), ivec2(0));
+    ivec2 b = min(ivec2(floor((hi + 0.01) / float(SUN_CELL_TEXELS))), cells - 1);
+    int base = params.entities.z;
+    for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) {
+            int list = base + (y * cells.x + x) * TILE_ENTITY_SLOTS;
+            int slot = atomicAdd(sceneLists[list], 1);
+            if (slot < TILE_ENTITY_SLOTS - 1) sceneLists[list + 1 + slot] = entity;
+        }
+}
