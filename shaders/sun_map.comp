@@ -3,9 +3,9 @@
 // a specialization constant):
 //   0: full bits, set where the cell lies inside the volume and all 64 of its voxels are solid;
 //   1: heights: in every cell that can hold a sunward surface voxel (occupied, and not full itself or
-//      next to a cell towards the sun that is not full or lies outside), each solid voxel raises the
-//      texels its projection may cover to the sun depth of its highest corner. The map is cleared
-//      to 0 before.
+//      next to a cell towards the sun that is not full or lies outside), each solid voxel (of a full
+//      cell, those on its faces towards the sun) raises the texels its projection may cover to the
+//      sun depth of its highest corner. The map is cleared to 0 before.
 // A sunward surface voxel is a solid one with an empty or outside voxel among its up to seven
 // neighbours towards the sun, offsets in {0, sign s.x} x {0, sign s.y} x {0, sign s.z}.
 //
@@ -78,7 +78,8 @@ void main()
     vec3 s = params.sunDirection.xyz;
     ivec3 toSun = ivec3(sign(s));
     // Offsets 1..7 of {0, toSun.x} x {0, toSun.y} x {0, toSun.z} (repeats where the sun lies in a plane).
-    bool visit = !cellFull(cell, cells);
+    bool full = cellFull(cell, cells);
+    bool visit = !full;
     for (int k = 1; k < 8 && !visit; ++k)
         visit = !cellFull(cell + toSun * ivec3(k & 1, (k >> 1) & 1, k >> 2), cells);
     if (!visit) return;
@@ -89,11 +90,14 @@ void main()
     vec2 reach = 0.5 * vec2(dot(abs(U.xyz), vec3(1.0)), dot(abs(V.xyz), vec3(1.0))) + kTexelMargin;
     float rise = 0.5 * dot(abs(s), vec3(1.0)) + kHeightMargin;
     ivec2 last = params.sunMap.xy - 1;
+    // In a full cell only the voxels on its faces towards the sun can be sunward surface voxels (the
+    // others have solid neighbours towards the sun inside it), and they are solid without a read.
+    ivec3 sunwardFace = lo + mix(ivec3(-1), ivec3(greaterThan(toSun, ivec3(0))) * 3, notEqual(toSun, ivec3(0)));
     for (int z = lo.z; z < hi.z; ++z)
         for (int y = lo.y; y < hi.y; ++y)
             for (int x = lo.x; x < hi.x; ++x) {
                 ivec3 voxel = ivec3(x, y, z);
-                if (imageLoad(worldVolume, voxel).r == 0u) continue;
+                if (full ? !any(equal(voxel, sunwardFace)) : imageLoad(worldVolume, voxel).r == 0u) continue;
                 vec3 centre = vec3(voxel) + 0.5;
                 vec2 at = vec2(dot(centre, U.xyz) + U.w, dot(centre, V.xyz) + V.w);
                 ivec2 a = clamp(ivec2(floor(at - reach)), ivec2(0), last), b = clamp(ivec2(floor(at + reach)), ivec2(0), last);

@@ -203,6 +203,10 @@ TEST_F(GpuTest, SunGridCastsTheSameEntityShadowsAsTheBvh)
         glm::vec3 position(u(rng) * 64.0f, 18.0f + u(rng) * 18.0f, u(rng) * 64.0f);
         if (i % 4 == 0) position = glm::vec3(30.0f, 30.0f, 30.0f) + 3.0f * glm::vec3(g(rng), g(rng), g(rng));
         if (i % 23 == 0) position = glm::vec3(-6.0f + 80.0f * float(i % 2), 34.0f + 10.0f * u(rng), 70.0f * u(rng));
+        // Some stick out of the slab of whole cells and out of the hills, their lit faces right next to
+        // full cells of the world.
+        if (i % 11 == 5) position = glm::vec3(10.0f + 12.0f * u(rng), 34.0f, 38.0f + 12.0f * u(rng));
+        if (i % 11 == 7) position = glm::vec3(u(rng) * 64.0f, 4.0f, u(rng) * 64.0f);
         glm::quat rotation = i % 5 == 0 ? glm::quat(1.0f, 0.0f, 0.0f, 0.0f) : glm::normalize(glm::quat(g(rng), g(rng), g(rng), g(rng)));
         pool.setTransform(handle, position, rotation);
     }
