@@ -141,9 +141,9 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
                 int count = packed & ((1 << BVH_LEAF_COUNT_BITS) - 1);
                 for (int i = 0; i < count; ++i) {
                     int entity = bvhEntities[first + i];
-                    vec4 row0 = entities[entity].worldToLocal[0], row1 = entities[entity].worldToLocal[1], row2 = entities[entity].worldToLocal[2];
-                    vec3 localO = vec3(dot(row0.xyz, o), dot(row1.xyz, o), dot(row2.xyz, o)) + vec3(row0.w, row1.w, row2.w);
-                    vec3 localD = vec3(dot(row0.xyz, d), dot(row1.xyz, d), dot(row2.xyz, d));
+                    vec3 localO, localD;
+                    rayToEntity(entities[entity].worldToLocal[0], entities[entity].worldToLocal[1], entities[entity].worldToLocal[2], o, d,
+                                localO, localD);
                     float key = coneEntry(localO, safeInverse(localD), tanTheta, vec3(0.0), vec3(entities[entity].size.xyz));
                     if (key >= kHuge) continue;
                     if (found == TILE_ENTITY_SLOTS - 1) {

@@ -79,12 +79,8 @@ bool entersEntity(vec3 o, vec3 d, vec3 size, float tBest)
 bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity, ivec3 start, bool anyHit, inout SceneHit best,
                     inout float tBest)
 {
-    // Rotation is orthonormal, so t along localD is t along d.
-    vec4 row0 = entities[entity].worldToLocal[0];
-    vec4 row1 = entities[entity].worldToLocal[1];
-    vec4 row2 = entities[entity].worldToLocal[2];
-    vec3 localO = vec3(dot(row0.xyz, o), dot(row1.xyz, o), dot(row2.xyz, o)) + vec3(row0.w, row1.w, row2.w);
-    vec3 localD = vec3(dot(row0.xyz, d), dot(row1.xyz, d), dot(row2.xyz, d));
+    vec3 localO, localD;
+    rayToEntity(entities[entity].worldToLocal[0], entities[entity].worldToLocal[1], entities[entity].worldToLocal[2], o, d, localO, localD);
     bool fromHere = secondary && entity == startEntity;
     ivec4 size = entities[entity].size;
     if (!fromHere && !entersEntity(localO, localD, vec3(size.xyz), tBest)) return false;

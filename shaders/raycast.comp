@@ -75,24 +75,24 @@ vec3 skyColor(vec3 d)
 // Where p falls in the sun height map, in texels (voxel_types.h).
 vec2 sunMapCoordinates(vec3 p) { return vec2(dot(p, params.sunAxisU.xyz) + params.sunAxisU.w, dot(p, params.sunAxisV.xyz) + params.sunAxisV.w); }
 
-// How far a shadow ray from p may meet the world: beyond the highest solid point in its sun height
-// map texel it is above everything. kHuge without a map; < 0 where nothing solid lies on its line.
-// The margin covers the rounding of p and of the walk's distances.
-float shadowWorldEnd(vec3 p)
+// How far a shadow ray from p (at `at` in the sun height map) may meet the world: beyond the highest
+// solid point in its texel it is above everything. kHuge without a map; < 0 where nothing solid lies
+// on its line. The margin covers the rounding of p and of the walk's distances.
+float shadowWorldEnd(vec3 p, vec2 at)
 {
     if (params.sunMap.x == 0) return kHuge;
-    ivec2 texel = ivec2(floor(sunMapCoordinates(p)));
+    ivec2 texel = ivec2(floor(at));
     if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, params.sunMap.xy))) return -1.0;
     float height = uintBitsToFloat(sunHeights[texel.y * params.sunMap.x + texel.x]);
     return height - (dot(p, params.sunDirection.xyz) - params.sunDirection.w) + 0.05;
 }
 
-// The sun grid list of the entities a shadow ray from p may meet (voxel_types.h); -1: walk the BVH
-// (no grid this frame, or p outside it).
-int shadowEntityList(vec3 p)
+// The sun grid list of the entities a shadow ray from `at` in the sun height map may meet
+// (voxel_types.h); -1: walk the BVH (no grid this frame, or outside it).
+int shadowEntityList(vec2 at)
 {
     if (params.entities.z < 0) return -1;
-    ivec2 cell = ivec2(floor(sunMapCoordinates(p) / float(SUN_CELL_TEXELS)));
+    ivec2 cell = ivec2(floor(at / float(SUN_CELL_TEXELS)));
     if (any(lessThan(cell, ivec2(0))) || any(greaterThanEqual(cell, params.sunMap.zw))) return -1;
     return params.entities.z + (cell.y * params.sunMap.z + cell.x) * TILE_ENTITY_SLOTS;
 }
@@ -173,8 +173,9 @@ void main()
         int rays = 2 * (params.image.w + 1);
         for (int k = 0; k < rays; ++k) {
             bool first = bounce == 0 && !shadowRay;
-            SceneHit hit = traceScene(rayO, rayD, first ? worldStart : 0.0, shadowRay ? shadowWorldEnd(rayO) : kHuge, first ? worldLevel : -1,
-                                      shadowRay ? shadowEntityList(rayO) : (first ? tileList : -1), secondary || shadowRay, fromEntity, start,
+            vec2 sunAt = sunMapCoordinates(rayO); // used by shadow rays only
+            SceneHit hit = traceScene(rayO, rayD, first ? worldStart : 0.0, shadowRay ? shadowWorldEnd(rayO, sunAt) : kHuge, first ? worldLevel : -1,
+                                      shadowRay ? shadowEntityList(sunAt) : (first ? tileList : -1), secondary || shadowRay, fromEntity, start,
                                       useOctree, shadowRay);
             steps += hit.steps;
             bool lit;
@@ -229,7 +230,9 @@ void main()
             float diffuse = max(dot(n, sun), 0.0);
             bool lit = diffuse > 0.0;
             if (shadows && lit) {
-                SceneHit blocker = traceScene(p, sun, 0.0, shadowWorldEnd(p), -1, shadowEntityList(p), true, hit.entity, hit.r.previous, useOctree, true);
+                vec2 sunAt = sunMapCoordinates(p);
+                SceneHit blocker = traceScene(p, sun, 0.0, shadowWorldEnd(p, sunAt), -1, shadowEntityList(sunAt), true, hit.entity, hit.r.previous,
+                                              useOctree, true);
                 steps += blocker.steps;
                 lit = !blocker.r.hit;
             }

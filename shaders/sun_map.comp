@@ -70,7 +70,7 @@ void main()
         // Lane i is cell (i & 3, (i >> 2) & 3, i >> 4) of the group, the bit order of occupancyBit.
         if (full) atomicOr(groupBits[lane >> 5], 1u << (lane & 31u));
         barrier();
-        if (lane == 0u && inside) fullWords[occupancyWordIndex(L, ivec3(gl_WorkGroupID)) - L.w] = uvec2(groupBits[0], groupBits[1]);
+        if (lane == 0u) fullWords[occupancyWordIndex(L, ivec3(gl_WorkGroupID)) - L.w] = uvec2(groupBits[0], groupBits[1]);
         return;
     }
 

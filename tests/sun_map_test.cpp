@@ -18,8 +18,8 @@ namespace {
 
 using test::GpuTest;
 
-// Hills, floating boxes that cast shadows from high up, a slab of whole cells, a hollow block (its inner faces sit in cells
-// that are neither empty nor full) and scattered single voxels.
+// Hills, floating boxes that cast shadows from high up, a slab of whole cells, a hollow block (its
+// inner faces sit in cells that are neither empty nor full) and scattered single voxels.
 VoxelVolume shadowScene(std::mt19937& rng, glm::ivec3 size)
 {
     VoxelVolume v(size);

@@ -345,10 +345,10 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         vkCmdDispatch(cmd, wordGroups, 1, 1);
         gpu::computeBarrier(cmd);
     }
-    glm::vec4 sunKey(glm::vec3(params.sunDirection), sunMapTexel_);
-    if (sunMap && (sets.sunVersion != world.version() || sets.sunKey != sunKey)) {
+    glm::vec3 sunDirection(params.sunDirection);
+    if (sunMap && (sets.sunVersion != world.version() || sets.sunDirection != sunDirection)) {
         sets.sunVersion = world.version();
-        sets.sunKey = sunKey;
+        sets.sunDirection = sunDirection;
         lastRebuilt_ = true;
         glm::ivec3 words0 = world.occupancyLayout().wordDims(0);
         sunFull_.bind(cmd, sets.sunSet.handle());

@@ -121,7 +121,7 @@ private:
         gpu::Buffer sunHeights;
         gpu::DescriptorSet sunSet;
         uint64_t sunVersion = 0;
-        glm::vec4 sunKey{0.0f}; // sun direction and texel edge
+        glm::vec3 sunDirection{0.0f}; // (a new texel edge drops the sets, see setSunMapTexel)
     };
     std::vector<BoundSet> sets_;
     gpu::TimestampQueries timestamps_;
