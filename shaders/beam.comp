@@ -108,16 +108,17 @@ float coneEntry(vec3 o, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
 
 // The entities whose boxes the tile's cone meets, so its primary rays test those alone instead of
 // each walking the BVH, nearest first (rays that take the entities before the world find their
-// closest hit early and skip the rest cheaply). The BVH walk finds the leaves whose boxes the cone
+// closest hit early and skip the rest cheaply; each entity's entry distance goes with it, below which
+// none of the tile's rays can hit it, so a ray stops at the first one beyond its hit). The BVH walk finds the leaves whose boxes the cone
 // meets; each entity of such a leaf is then tested with its own rotated box, in its local space
 // (the rotation keeps distances, so the same grown-box argument holds there). More than fit: -1,
 // and the rays walk the BVH.
 void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
 {
-    int base = int(tileIndex) * TILE_ENTITY_SLOTS;
+    int base = int(tileIndex) * TILE_LIST_INTS;
     int found = 0;
-    int ids[TILE_ENTITY_SLOTS - 1];
-    float keys[TILE_ENTITY_SLOTS - 1];
+    int ids[TILE_LIST_CAPACITY];
+    float keys[TILE_LIST_CAPACITY];
     if (params.entities.x > 0) {
         vec3 invD = safeInverse(d);
         int stack[BVH_STACK_SIZE];
@@ -146,7 +147,7 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
                                 localO, localD);
                     float key = coneEntry(localO, safeInverse(localD), tanTheta, vec3(0.0), vec3(entities[entity].size.xyz));
                     if (key >= kHuge) continue;
-                    if (found == TILE_ENTITY_SLOTS - 1) {
+                    if (found == TILE_LIST_CAPACITY) {
                         found = -1;
                         break;
                     }
@@ -167,7 +168,10 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
             link = stack[--top];
         }
     }
-    for (int i = 0; i < found; ++i) tileEntities[base + 1 + i] = ids[i];
+    for (int i = 0; i < found; ++i) {
+        tileEntities[base + 1 + i] = ids[i];
+        tileEntities[base + 1 + TILE_LIST_CAPACITY + i] = floatBitsToInt(keys[i]);
+    }
     tileEntities[base] = found;
 }
 

@@ -8,9 +8,10 @@
 // along the ray are the same in both spaces) and runs the exact DDA there: rotated entities are as
 // exact as the axis-aligned world.
 
-// The DDA's view of one entity comes in as parameters, loaded from its record once per entity:
-// reading the record from the storage buffer on every iteration would repeat those loads in the
-// innermost loop. levelBase0/levelBase1 hold the entityCounts index of levels 0-3 and 4-7.
+// The DDA's view of one entity comes in as parameters, loaded from its record once per entity, all
+// but the count levels' offsets: those are read from the record where a level is tested. Eight
+// offsets held through the walk cost more registers than the reads cost (H100, 1,000 entities at 4K,
+// shadows: 1.94 against 2.03 ms; with a reflection 3.69 against 3.78).
 uint entityCount(ivec3 size, int leafShift, int levelBase, int level, ivec3 voxel)
 {
     int shift = leafShift + level;
@@ -26,13 +27,13 @@ uint entityVoxel(ivec3 size, int firstByte, ivec3 voxel)
 }
 
 #define TRACE_FUNCTION traceEntity
-#define TRACE_EXTRA_PARAMS , ivec4 entitySize, ivec4 entityData, ivec4 levelBase0, ivec4 levelBase1
+#define TRACE_EXTRA_PARAMS , ivec4 entitySize, ivec4 entityData, int entityIndex
 #define TRACE_SIZE entitySize.xyz
 #define TRACE_LEVELS entitySize.w
 #define TRACE_LEAF_SHIFT entityData.z
 #define TRACE_START_LEVEL 99
 #define TRACE_COUNT(level, voxel) \
-    entityCount(entitySize.xyz, entityData.z, (level) < 4 ? levelBase0[(level) & 3] : levelBase1[(level) & 3], level, voxel)
+    entityCount(entitySize.xyz, entityData.z, entities[entityIndex].levelOffsets[(level) >> 2][(level) & 3] + entityData.y, level, voxel)
 #define TRACE_VOXEL(voxel) entityVoxel(entitySize.xyz, entityData.x, voxel)
 #include "traversal_body.glsl"
 
@@ -85,9 +86,7 @@ bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity,
     ivec4 size = entities[entity].size;
     if (!fromHere && !entersEntity(localO, localD, vec3(size.xyz), tBest)) return false;
     ivec4 data = entities[entity].data;
-    ivec4 levelBase0 = entities[entity].levelOffsets[0] + data.y;
-    ivec4 levelBase1 = entities[entity].levelOffsets[1] + data.y;
-    TraceResult r = traceEntity(localO, localD, 0.0, tBest, fromHere, start, true, -1, size, data, levelBase0, levelBase1);
+    TraceResult r = traceEntity(localO, localD, 0.0, tBest, fromHere, start, true, -1, size, data, entity);
     best.steps += r.steps;
     if (r.hit && r.t < tBest) {
         tBest = r.t;
@@ -104,9 +103,9 @@ bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity,
 // volume's space, so it never re-hits its own voxel. The world is searched from worldStart on (the
 // beam pass proves it empty before) up to worldEnd (the sun height map proves it empty after; < 0:
 // not at all), starting at occupancy level worldLevel (-1: the default);
-// entities from 0, from a list of candidates when tileList >= 0 (TILE_ENTITY_SLOTS ints in
-// `tileEntities`: a count, -1 or more than fit for too many, then the entities: those a beam tile's
-// cone meets, or for a shadow ray those of its sun grid cell) and through the BVH otherwise.
+// entities from 0, from a list of candidates when tileList >= 0 (in `tileEntities`, voxel_types.h:
+// for closest-hit rays a beam tile's, the entities its cone meets nearest first with a lower bound of
+// their hit distances; for shadow rays their sun grid cell's) and through the BVH otherwise.
 SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldLevel, int tileList, bool secondary, int startEntity, ivec3 start,
                     bool useOctree, bool anyHit)
 {
@@ -117,13 +116,17 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
     best.normal = vec3(0.0);
     float tBest = kHuge;
     int listed = tileList >= 0 && ENTITY_COUNT > 0 ? tileEntities[tileList] : -1;
-    bool fromList = listed >= 0 && listed < TILE_ENTITY_SLOTS;
+    bool fromList = listed >= 0 && listed <= (anyHit ? SUN_LIST_CAPACITY : TILE_LIST_CAPACITY);
+    // A tile list's entity whose entry bound lies at or beyond the closest hit so far cannot be hit
+    // closer, and neither can any after it.
+    int entryBounds = tileList + 1 + TILE_LIST_CAPACITY;
     // Closest-hit rays with a list (primary rays) may take its entities first (ENTITIES_FIRST): then
     // the world walk ends at the nearest entity hit, and pixels an entity covers skip the ground
     // behind it. The world wins ties either way, so both orders give the same hit.
     bool entitiesFirst = ENTITIES_FIRST != 0 && fromList && !anyHit;
     if (entitiesFirst) {
-        for (int i = 0; i < listed; ++i) traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, false, best, tBest);
+        for (int i = 0; i < listed && intBitsToFloat(tileEntities[entryBounds + i]) < tBest; ++i)
+            traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, false, best, tBest);
         worldEnd = min(worldEnd, tBest);
     }
     bool inWorld = secondary && startEntity < 0;
@@ -142,8 +145,10 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
     }
     if (entitiesFirst || (anyHit && best.r.hit) || ENTITY_COUNT == 0) return best;
     if (fromList) {
-        for (int i = 0; i < listed; ++i)
+        for (int i = 0; i < listed; ++i) {
+            if (!anyHit && intBitsToFloat(tileEntities[entryBounds + i]) >= tBest) break;
             if (traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, anyHit, best, tBest)) return best;
+        }
         return best;
     }
 

@@ -94,7 +94,7 @@ int shadowEntityList(vec2 at)
     if (params.entities.z < 0) return -1;
     ivec2 cell = ivec2(floor(at / float(SUN_CELL_TEXELS)));
     if (any(lessThan(cell, ivec2(0))) || any(greaterThanEqual(cell, params.sunMap.zw))) return -1;
-    return params.entities.z + (cell.y * params.sunMap.z + cell.x) * TILE_ENTITY_SLOTS;
+    return params.entities.z + (cell.y * params.sunMap.z + cell.x) * SUN_LIST_INTS;
 }
 
 // Adds a hit's light (sky light from above keeps faces in shadow readable; the sun where `lit`) to
@@ -152,7 +152,7 @@ void main()
     int tileList = -1;
     if (beam) {
         uint tile = (group.y / uint(params.beam.x)) * uint(params.beam.y) + group.x / uint(params.beam.x);
-        tileList = ENTITY_COUNT > 0 ? int(tile) * TILE_ENTITY_SLOTS : -1;
+        tileList = ENTITY_COUNT > 0 ? int(tile) * TILE_LIST_INTS : -1;
         BeamStart b = beams[tile];
         worldStart = max(0.0, b.t - 0.01 - 1e-5 * b.t);
         worldLevel = b.level;
@@ -161,11 +161,12 @@ void main()
 
     if (kSingleTraceSite != 0) {
         // One ray per pass: a shading ray (primary or mirror), then the shadow ray of its hit if the
-        // sun faces it. `d` stays the shading direction the mirror reflects.
+        // sun faces it. `d` stays the shading direction the mirror reflects. What a ray starts from
+        // follows from the last hit (its point, volume and empty cell) or, before one, the camera, so
+        // only the hit is carried between passes: fewer live registers in this largest variant.
         bool shadowRay = false;
-        vec3 rayO = o, rayD = d, n = vec3(0.0), p = vec3(0.0);
-        vec4 material = vec4(0.0);
-        float diffuse = 0.0;
+        vec3 n = vec3(0.0), p = vec3(0.0);
+        uint materialIndex = 0u;
         int hitEntity = -1;
         ivec3 hitPrevious = ivec3(0);
         int bounce = 0;
@@ -173,9 +174,11 @@ void main()
         int rays = 2 * (params.image.w + 1);
         for (int k = 0; k < rays; ++k) {
             bool first = bounce == 0 && !shadowRay;
+            vec3 rayO = first ? params.cameraPosition.xyz : p;
+            vec3 rayD = shadowRay ? sun : d;
             vec2 sunAt = sunMapCoordinates(rayO); // used by shadow rays only
             SceneHit hit = traceScene(rayO, rayD, first ? worldStart : 0.0, shadowRay ? shadowWorldEnd(rayO, sunAt) : kHuge, first ? worldLevel : -1,
-                                      shadowRay ? shadowEntityList(sunAt) : (first ? tileList : -1), secondary || shadowRay, fromEntity, start,
+                                      shadowRay ? shadowEntityList(sunAt) : (first ? tileList : -1), !first, hitEntity, hitPrevious,
                                       useOctree, shadowRay);
             steps += hit.steps;
             bool lit;
@@ -187,30 +190,20 @@ void main()
                 if (bounce == 0) primaryDepth = hit.r.t;
                 n = hit.normal;
                 p = rayO + rayD * hit.r.t;
-                material = palette[hit.r.material];
-                diffuse = max(dot(n, sun), 0.0);
+                materialIndex = hit.r.material;
                 hitEntity = hit.entity;
                 hitPrevious = hit.r.previous;
-                if (shadows && diffuse > 0.0) {
+                if (shadows && dot(n, sun) > 0.0) {
                     shadowRay = true;
-                    rayO = p;
-                    rayD = sun;
-                    fromEntity = hitEntity;
-                    start = hitPrevious;
                     continue;
                 }
-                lit = diffuse > 0.0;
+                lit = dot(n, sun) > 0.0;
             } else {
                 lit = !hit.r.hit;
                 shadowRay = false;
             }
-            if (!shadeHit(material, n, diffuse, lit, bounce, bounces, radiance, throughput)) break;
-            rayO = p;
+            if (!shadeHit(palette[materialIndex], n, max(dot(n, sun), 0.0), lit, bounce, bounces, radiance, throughput)) break;
             d = reflect(d, n);
-            rayD = d;
-            secondary = true;
-            fromEntity = hitEntity;
-            start = hitPrevious;
             bounce++;
         }
     } else {

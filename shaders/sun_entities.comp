@@ -2,8 +2,8 @@
 // the sun height map's plane (voxel_types.h), SUN_CELL_TEXELS map texels to a cell, so a shadow ray
 // p + t s stays in one cell, and an entity can block it only where the projection of its box covers
 // that cell. One invocation per entity adds it to every cell its projected box overlaps (the box's
-// eight corners bound the projection), with TILE_ENTITY_SLOTS ints per cell as the tile lists have:
-// the count, then the entities. A count above the slots means too many: those rays walk the BVH.
+// eight corners bound the projection), with SUN_LIST_INTS ints per cell (voxel_types.h): the count,
+// then the entities. A count above SUN_LIST_CAPACITY means too many: those rays walk the BVH.
 // The counts are cleared before.
 #version 450
 #extension GL_GOOGLE_include_directive : require
@@ -40,8 +40,8 @@ void main()
     int base = params.entities.z;
     for (int y = a.y; y <= b.y; ++y)
         for (int x = a.x; x <= b.x; ++x) {
-            int list = base + (y * cells.x + x) * TILE_ENTITY_SLOTS;
+            int list = base + (y * cells.x + x) * SUN_LIST_INTS;
             int slot = atomicAdd(sceneLists[list], 1);
-            if (slot < TILE_ENTITY_SLOTS - 1) sceneLists[list + 1 + slot] = entity;
+            if (slot < SUN_LIST_CAPACITY) sceneLists[list + 1 + slot] = entity;
         }
 }

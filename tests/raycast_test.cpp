@@ -129,6 +129,51 @@ TEST_F(GpuTest, DepthMatchesCpuReferenceOnRandomScenes)
     EXPECT_LE(double(totalBad), 0.0005 * double(totalPixels)) << totalBad << " of " << totalPixels;
 }
 
+// Long thin worlds reach occupancy levels that small cubes never have (cells of 256 and 1,024
+// voxels), so rays along them descend three and more levels at once.
+TEST_F(GpuTest, DeepPyramidLevelsMatchCpuReference)
+{
+    std::mt19937 rng(99);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const int w = 80, h = 48;
+    for (glm::ivec3 size : {glm::ivec3(1100, 14, 12), glm::ivec3(10, 300, 1030)}) {
+        VoxelVolume volume = randomScene(rng, size);
+        int longAxis = size.x > size.z ? 0 : 2;
+        for (int cam = 0; cam < 3; ++cam) {
+            Camera camera;
+            glm::vec3 far = glm::vec3(size) * 0.5f;
+            far[longAxis] = float(size[longAxis]);
+            if (cam == 0) { // from beyond one end, along the volume
+                camera.position = glm::vec3(size) * 0.5f;
+                camera.position[longAxis] = -15.0f;
+                camera.lookAt = far + glm::vec3(0.3f, -0.2f, 0.1f);
+            } else if (cam == 1) { // inside, looking along it
+                camera.position = glm::vec3(u(rng) * size.x, u(rng) * size.y, u(rng) * size.z);
+                camera.lookAt = camera.position;
+                camera.lookAt[longAxis] += (cam % 2 ? 1.0f : -1.0f) * 100.0f;
+                camera.lookAt.y += float(u(rng) - 0.5);
+            } else { // grazing along a voxel face
+                camera.position = glm::vec3(float(int(size.x / 2)), float(int(size.y / 2)), float(int(size.z / 2)));
+                camera.position[longAxis] = -5.0f;
+                camera.lookAt = camera.position;
+                camera.lookAt[longAxis] = float(size[longAxis]);
+                camera.lookAt.y -= 0.01f;
+            }
+            camera.fovDeg = 40.0f;
+            std::vector<double> ref = referenceDepth(volume, camera, w, h);
+            std::vector<float> indexedDepth;
+            for (int mode = 0; mode < 2; ++mode) {
+                TestRender how;
+                how.predicatedWalk = mode;
+                GpuDepth gpu = renderDepth(context(), volume, camera, w, h, how);
+                EXPECT_LE(depthMismatches(gpu.depth, ref), 2u) << "size " << size.x << "x" << size.y << "x" << size.z << " camera " << cam << " mode " << mode;
+                if (mode == 0) indexedDepth = gpu.depth;
+                else EXPECT_EQ(std::memcmp(gpu.depth.data(), indexedDepth.data(), indexedDepth.size() * sizeof(float)), 0) << "camera " << cam;
+            }
+        }
+    }
+}
+
 TEST_F(GpuTest, BoxSceneMatchesAnalyticDistance)
 {
     VoxelVolume volume({64, 64, 64});

@@ -212,8 +212,10 @@ TEST_F(GpuTest, SunGridCastsTheSameEntityShadowsAsTheBvh)
     }
     pool.commit();
     const int w = 96, h = 72;
-    Renderer plain(context(), w, h), mapped(context(), w, h);
+    Renderer plain(context(), w, h), mapped(context(), w, h), unrolled(context(), w, h);
     plain.setSunMapTexel(0.0f);
+    // Frames with a mirror bounce run the one-call-site loop; the unrolled loop must light them alike.
+    unrolled.setSingleTraceSite(false);
     const glm::vec3 suns[] = {{0.45f, 0.8f, 0.3f}, {0.0f, 1.0f, 0.0f}, {-0.6f, 0.5f, 0.2f}, {0.3f, 0.9f, -0.4f}};
     for (int k = 0; k < 4; ++k) {
         Camera camera;
@@ -227,9 +229,16 @@ TEST_F(GpuTest, SunGridCastsTheSameEntityShadowsAsTheBvh)
         Frame without = renderFrame(plain, world, camera, s, &pool);
         Frame with = renderFrame(mapped, world, camera, s, &pool);
         EXPECT_EQ(with.color, without.color) << "sun " << k;
+        if (s.reflections > 0) {
+            EXPECT_EQ(renderFrame(unrolled, world, camera, s, &pool).color, with.color) << "sun " << k;
+        }
         EXPECT_LT(with.steps, without.steps) << "sun " << k; // BVH nodes count as steps
         s.shadows = false;
-        EXPECT_NE(renderFrame(plain, world, camera, s, &pool).color, without.color) << "sun " << k;
+        std::vector<uint8_t> unshadowed = renderFrame(plain, world, camera, s, &pool).color;
+        EXPECT_NE(unshadowed, without.color) << "sun " << k;
+        if (s.reflections > 0) {
+            EXPECT_EQ(renderFrame(unrolled, world, camera, s, &pool).color, unshadowed) << "sun " << k;
+        }
     }
 }
 

@@ -127,6 +127,8 @@ void Renderer::setEntitiesFirst(bool first) { entitiesFirst_ = first ? 1 : 0; }
 
 void Renderer::setPredicatedWorldWalk(bool predicated) { predicatedWorldWalk_ = predicated ? 1 : 0; }
 
+void Renderer::setSingleTraceSite(bool single) { singleTraceSite_ = single ? 1 : 0; }
+
 void Renderer::setBeamTileScale(int scale)
 {
     require(scale >= 0 && scale <= 16, "render: beam tile scale must be 0..16");
@@ -146,10 +148,13 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     // Frames with entities and mirror bounces trace every ray through one traceScene call (raycast.comp).
     // Primary rays take their tile's entities before the world in the unrolled loop only (H100, 1,000
     // entities at 4K: shadows 2.82 ms with them first against 3.02 after the world; with a reflection,
-    // through the one call site, 4.93 against 4.23).
-    bool singleTraceSite = entities && bounces > 0;
+    // through the one call site, 4.93 against 4.23). Measured again with the tile lists' entry bounds
+    // (H100, 4K, shadows and a reflection, 1,000 entities): one call site 3.67 ms, with entities first
+    // 3.72, the unrolled loop 3.89; 10 and 100 entities favour the unrolled loop (1.81 against 1.90 ms,
+    // 2.40 against 2.55), 1,000 the one call site.
+    bool singleTraceSite = entities && bounces > 0 && (singleTraceSite_ < 0 || singleTraceSite_ != 0);
     bool entitiesFirst = entitiesFirst_ >= 0 ? entitiesFirst_ != 0 : !singleTraceSite;
-    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18;
+    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 | uint32_t(singleTraceSite) << 19;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
@@ -255,8 +260,8 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
 
     // Entity lists: the beam tiles' (sized for the finest, one raycast tile each), then the sun grid's.
     int sunCells = entities && sunMapTexel_ > 0.0f ? (texels + SUN_CELL_TEXELS - 1) / SUN_CELL_TEXELS : 0;
-    bound.sunListsFirst = tileCount_ * TILE_ENTITY_SLOTS;
-    bound.sceneLists = gpu::Buffer(context_, {(size_t(bound.sunListsFirst) + size_t(sunCells) * size_t(sunCells) * TILE_ENTITY_SLOTS) * sizeof(int32_t)});
+    bound.sunListsFirst = tileCount_ * TILE_LIST_INTS;
+    bound.sceneLists = gpu::Buffer(context_, {(size_t(bound.sunListsFirst) + size_t(sunCells) * size_t(sunCells) * SUN_LIST_INTS) * sizeof(int32_t)});
     bound.set.bind(14, bound.sceneLists);
     if (entities) {
         bound.sunEntitySet = gpu::DescriptorSet(context_, sunEntities_);
@@ -319,7 +324,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     bool sunGrid = sunMap && entities && entities->entityCount() > 0;
     if (sunGrid) {
-        params.entities.z = tileCount_ * TILE_ENTITY_SLOTS;
+        params.entities.z = tileCount_ * TILE_LIST_INTS;
         params.sunMap.z = (params.sunMap.x + SUN_CELL_TEXELS - 1) / SUN_CELL_TEXELS;
         params.sunMap.w = (params.sunMap.y + SUN_CELL_TEXELS - 1) / SUN_CELL_TEXELS;
     }

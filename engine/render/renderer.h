@@ -64,6 +64,9 @@ public:
     // The world walk's form (world_traversal.glsl): predicated on GPUs, indexed on lavapipe; settable
     // so tests run both on one device.
     void setPredicatedWorldWalk(bool predicated);
+    // Whether frames with entities and mirror bounces trace all rays through one call site
+    // (raycast.comp); settable so tests compare both loops.
+    void setSingleTraceSite(bool single);
 
     // Device bytes of what the renderer derives from a world it has drawn (beam pyramid, sun height
     // map, their build scratch); per-image buffers and entity lists not included.
@@ -95,6 +98,7 @@ private:
     int predicatedWorldWalk_ = -1; // -1: the per-device choice
     float sunMapTexel_ = 2.0f;
     int entitiesFirst_ = -1;      // -1: the default
+    int singleTraceSite_ = -1;    // -1: the default
     // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
     bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
     std::vector<RaycastVariant> variants_;
@@ -112,8 +116,8 @@ private:
         gpu::Buffer pyramidInfo, pyramidBits;
         gpu::Buffer buildScratch; // the beam pyramid's occupancy rows, the sun map's full cells
         uint64_t pyramidVersion = 0; // GpuWorld::version() the pyramid was built from
-        // Entity lists of TILE_ENTITY_SLOTS ints: per beam tile (the entities its cone meets), then
-        // from sunListsFirst per sun grid cell (voxel_types.h).
+        // Entity lists: per beam tile (the entities its cone meets, TILE_LIST_INTS ints each), then
+        // from sunListsFirst per sun grid cell (SUN_LIST_INTS each; voxel_types.h).
         gpu::Buffer sceneLists;
         int sunListsFirst = 0;
         gpu::DescriptorSet sunEntitySet;

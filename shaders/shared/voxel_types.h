@@ -45,7 +45,14 @@
 #define RAYCAST_GROUP_X 8
 #define RAYCAST_GROUP_Y 8
 #define OCTREE_BUILD_GROUP 8
-#define TILE_ENTITY_SLOTS 16            /* per tile: a count (-1 or above 15: too many, walk the BVH) and up to 15 entities */
+/* Entity lists (sceneLists): per beam tile TILE_LIST_INTS ints, a count (-1: too many, walk the BVH),
+ * TILE_LIST_CAPACITY entities nearest first, then their cone entry distances (float bits) at
+ * 1 + TILE_LIST_CAPACITY; per sun grid cell SUN_LIST_INTS ints, a count (above SUN_LIST_CAPACITY: too
+ * many) and the entities, unordered. */
+#define TILE_LIST_CAPACITY 23
+#define TILE_LIST_INTS 48
+#define SUN_LIST_CAPACITY 15
+#define SUN_LIST_INTS 16
 #define SUN_CELL_TEXELS 4               /* sun height map texels per side of a sun grid cell (shadow rays' entity lists) */
 
 #include "shared_prelude.h"
@@ -122,7 +129,7 @@ struct BeamPyramid {
  *
  * Sun grid (sun_entities.comp, frames with entities): cells of SUN_CELL_TEXELS x SUN_CELL_TEXELS
  * texels, cell = floor(texel coordinates / SUN_CELL_TEXELS), each a list like a tile's
- * (TILE_ENTITY_SLOTS ints from sceneLists[entities.z + (cell.y * sunMap.z + cell.x) * TILE_ENTITY_SLOTS]):
+ * (SUN_LIST_INTS ints from sceneLists[entities.z + (cell.y * sunMap.z + cell.x) * SUN_LIST_INTS]):
  * the entities whose projected boxes overlap the cell, the only ones a shadow ray there can meet. */
 
 struct OccupancyInfo {
