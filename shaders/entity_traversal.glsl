@@ -41,6 +41,7 @@ struct SceneHit {
     TraceResult r;       // in the hit volume's space (world or entity local)
     int entity;          // -1: the world
     vec3 normal;         // world-space face normal
+    int normalCode;      // the normal in the hit volume's space (faceNormalCode)
     uint steps;          // all traversal iterations, world and entities
 };
 
@@ -92,7 +93,8 @@ bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity,
         tBest = r.t;
         best.r = r;
         best.entity = entity;
-        best.normal = entityToWorldDirection(entity, faceNormal(r, localD));
+        best.normalCode = faceNormalCode(r, localD);
+        best.normal = entityToWorldDirection(entity, codeNormal(best.normalCode));
         return anyHit;
     }
     return false;
@@ -114,6 +116,7 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
     best.entity = -1;
     best.steps = 0u;
     best.normal = vec3(0.0);
+    best.normalCode = 0;
     float tBest = kHuge;
     int listed = tileList >= 0 && ENTITY_COUNT > 0 ? tileEntities[tileList] : -1;
     bool fromList = listed >= 0 && listed <= (anyHit ? SUN_LIST_CAPACITY : TILE_LIST_CAPACITY);
@@ -140,7 +143,8 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
     if (world.hit && world.t <= tBest) {
         best.r = world;
         best.entity = -1;
-        best.normal = faceNormal(world, d);
+        best.normalCode = faceNormalCode(world, d);
+        best.normal = codeNormal(best.normalCode);
         tBest = world.t;
     }
     if (entitiesFirst || (anyHit && best.r.hit) || ENTITY_COUNT == 0) return best;

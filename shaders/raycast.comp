@@ -32,6 +32,12 @@ layout(constant_id = 5) const int kPredicatedWorldWalk = 1;
 layout(constant_id = 6) const int kSingleTraceSite = 0;
 // Primary rays with a tile list trace its entities before the world (entity_traversal.glsl).
 layout(constant_id = 7) const int kEntitiesFirst = 0;
+// Deferred mirror rays (GPUs, frames with bounces): the main pass (kDeferMirrors) traces primary and
+// shadow rays only, with the registers of a frame without mirrors, and leaves each pixel whose hit
+// reflects a MirrorRecord; then the mirror pass (kMirrorPass), over the same pixels, rebuilds that
+// hit's light from the record and traces the bounces. The image is the same as in one pass.
+layout(constant_id = 8) const int kDeferMirrors = 0;
+layout(constant_id = 9) const int kMirrorPass = 0;
 
 layout(set = 0, binding = 0) uniform utexture3D worldVolume;
 layout(set = 0, binding = 13, r8ui) uniform readonly uimage3D worldStorage; // the same image
@@ -40,8 +46,8 @@ layout(std430, set = 0, binding = 1) readonly buffer OctreeCounts { uint octreeC
 layout(std140, set = 0, binding = 2) uniform Params { RenderParams params; };
 layout(std430, set = 0, binding = 3) readonly buffer PaletteBuffer { vec4 palette[256]; }; // rgb, reflectivity
 layout(set = 0, binding = 4, rgba8) uniform writeonly image2D colorImage;
-layout(std430, set = 0, binding = 5) writeonly buffer DepthBuffer { float depth[]; };
-layout(std430, set = 0, binding = 6) writeonly buffer HeatBuffer { uint heat[]; };
+layout(std430, set = 0, binding = 5) buffer DepthBuffer { float depth[]; };
+layout(std430, set = 0, binding = 6) buffer HeatBuffer { uint heat[]; };
 layout(std430, set = 0, binding = 7) readonly buffer EntityRecords { EntityRecord entities[]; };
 layout(std430, set = 0, binding = 8) readonly buffer BvhNodes { BvhNode bvhNodes[]; };
 layout(std430, set = 0, binding = 9) readonly buffer BvhEntities { int bvhEntities[]; };
@@ -50,6 +56,7 @@ layout(std430, set = 0, binding = 11) readonly buffer EntityCounts { uint entity
 layout(std430, set = 0, binding = 12) readonly buffer Beams { BeamStart beams[]; };
 layout(std430, set = 0, binding = 15) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 layout(std430, set = 0, binding = 16) readonly buffer SunHeights { uint sunHeights[]; };
+layout(std430, set = 0, binding = 17) buffer MirrorRecords { uvec4 mirrorRecords[]; }; // per pixel, voxel_types.h
 
 #define OCTREE params.octree
 #define OCCUPANCY params.occupancy
@@ -127,11 +134,12 @@ void main()
     ivec2 pixel = ivec2(group * uvec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) + gl_LocalInvocationID.xy);
     ivec2 imageSize = params.image.xy;
     if (pixel.x >= imageSize.x || pixel.y >= imageSize.y) return;
+    uint index = uint(pixel.y * imageSize.x + pixel.x);
 
     int flags = kFlags;
     bool useOctree = (flags & RENDER_FLAG_OCTREE) != 0;
     bool shadows = (flags & RENDER_FLAG_SHADOWS) != 0;
-    bool beam = useOctree && (flags & RENDER_FLAG_BEAM) != 0;
+    bool beam = useOctree && (flags & RENDER_FLAG_BEAM) != 0 && kMirrorPass == 0;
     int bounces = kBounces;
 
     vec3 o = params.cameraPosition.xyz;
@@ -165,7 +173,8 @@ void main()
         // follows from the last hit (its point, volume and empty cell) or, before one, the camera, so
         // only the hit is carried between passes: fewer live registers in this largest variant.
         bool shadowRay = false;
-        vec3 n = vec3(0.0), p = vec3(0.0);
+        vec3 n = vec3(0.0);
+        vec3 p = vec3(0.0);
         uint materialIndex = 0u;
         int hitEntity = -1;
         ivec3 hitPrevious = ivec3(0);
@@ -189,7 +198,7 @@ void main()
                 }
                 if (bounce == 0) primaryDepth = hit.r.t;
                 n = hit.normal;
-                p = rayO + rayD * hit.r.t;
+                p = fma(rayD, vec3(hit.r.t), rayO);
                 materialIndex = hit.r.material;
                 hitEntity = hit.entity;
                 hitPrevious = hit.r.previous;
@@ -208,7 +217,29 @@ void main()
         }
     } else {
         // Primary and mirror rays here, shadow rays inside, the loop unrolled by the compiler.
-        for (int bounce = 0; bounce <= bounces; ++bounce) {
+        int firstBounce = 0;
+        if (kMirrorPass != 0) {
+            // The main pass's hit from its record and the depth: the same operands, so the same light
+            // and the same mirror ray as tracing on from it there.
+            uvec4 record = mirrorRecords[index];
+            if (record.x == 0u) return;
+            int entity = int(record.x) - 2;
+            vec3 n = codeNormal(int(bitfieldExtract(record.z, 25, 3)));
+            if (entity >= 0) n = entityToWorldDirection(entity, n);
+            // fma: one rounding, so both passes find the same point (a multiply-add left to the
+            // compiler may be fused in one pipeline and not in the other).
+            vec3 p = fma(d, vec3(depth[index]), o);
+            bool lit = bitfieldExtract(record.z, 24, 1) != 0u;
+            shadeHit(palette[bitfieldExtract(record.z, 16, 8)], n, max(dot(n, sun), 0.0), lit, 0, bounces, radiance, throughput);
+            o = p;
+            d = reflect(d, n);
+            secondary = true;
+            fromEntity = entity;
+            start = ivec3(bitfieldExtract(int(record.y), 0, 16), bitfieldExtract(int(record.y), 16, 16), bitfieldExtract(int(record.z), 0, 16));
+            firstBounce = 1;
+        }
+        bool deferred = false;
+        for (int bounce = firstBounce; bounce <= bounces; ++bounce) {
             SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, kHuge, bounce == 0 ? worldLevel : -1, bounce == 0 ? tileList : -1,
                                       secondary, fromEntity, start, useOctree, false);
             steps += hit.steps;
@@ -218,7 +249,7 @@ void main()
             }
             if (bounce == 0) primaryDepth = hit.r.t;
             vec3 n = hit.normal;
-            vec3 p = o + d * hit.r.t;
+            vec3 p = fma(d, vec3(hit.r.t), o);
             vec4 material = palette[hit.r.material];
             float diffuse = max(dot(n, sun), 0.0);
             bool lit = diffuse > 0.0;
@@ -230,15 +261,32 @@ void main()
                 lit = !blocker.r.hit;
             }
             if (!shadeHit(material, n, diffuse, lit, bounce, bounces, radiance, throughput)) break;
+            if (kDeferMirrors != 0) {
+                ivec3 q = hit.r.previous & 0xffff;
+                mirrorRecords[index] = uvec4(uint(hit.entity + 2), uint(q.x | (q.y << 16)),
+                                             uint(q.z) | (hit.r.material << 16) | (lit ? 1u << 24 : 0u) | (uint(hit.normalCode) << 25), 0u);
+                deferred = true;
+                break;
+            }
             o = p;
             d = reflect(d, n);
             secondary = true;
             fromEntity = hit.entity;
             start = hit.r.previous;
         }
+        if (kDeferMirrors != 0 && !deferred) mirrorRecords[index].x = 0u;
+        if (kMirrorPass != 0) {
+            imageStore(colorImage, pixel, vec4(pow(clamp(radiance, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0));
+            heat[index] += steps;
+            return;
+        }
+        if (deferred) {
+            depth[index] = primaryDepth;
+            heat[index] = steps;
+            return;
+        }
     }
 
-    uint index = uint(pixel.y * imageSize.x + pixel.x);
     imageStore(colorImage, pixel, vec4(pow(clamp(radiance, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0));
     depth[index] = primaryDepth;
     heat[index] = steps;

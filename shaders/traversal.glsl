@@ -108,16 +108,20 @@ uint octreeCount(int level, ivec3 voxel)
 #define TRACE_VOXEL(voxel) WORLD_VOXEL(voxel)
 #include "traversal_body.glsl"
 
-vec3 faceNormal(TraceResult r, vec3 d)
+// The hit face's normal as a code (2 * axis, + 1 where it points along +axis): the entry face, or
+// for a ray that started inside its voxel the face its dominant axis faces.
+int faceNormalCode(TraceResult r, vec3 d)
 {
-    if (r.axis >= 0) {
-        vec3 n = vec3(0.0);
-        n[r.axis] = d[r.axis] < 0.0 ? 1.0 : -1.0;
-        return n;
-    }
     vec3 a = abs(d);
-    int k = a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
+    int k = r.axis >= 0 ? r.axis : (a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2));
+    return 2 * k + (d[k] < 0.0 ? 1 : 0);
+}
+
+vec3 codeNormal(int code)
+{
     vec3 n = vec3(0.0);
-    n[k] = d[k] < 0.0 ? 1.0 : -1.0;
+    n[code >> 1] = (code & 1) != 0 ? 1.0 : -1.0;
     return n;
 }
+
+vec3 faceNormal(TraceResult r, vec3 d) { return codeNormal(faceNormalCode(r, d)); }

@@ -24,16 +24,15 @@
 //    (integers, exact) so the distances are FP32 work, the bounds test is one unsigned compare per axis
 //    against the level's last cell, and the word is read again only when the level changes (a step
 //    that leaves the group always climbs). 0.668 against 0.689 ms for 4K primary rays and 1.74
-//    against 1.85 ms with shadows and a reflection on an H100; 25% slower on lavapipe. Between
-//    iterations it keeps only the exit faces and the level's shift: the exit distances, the level's
-//    last cell and the cell edge follow from them where the step needs them, so descents and climbs
-//    compute none of them and the primary-ray variant needs 39 registers instead of 47 (H100, 4K
-//    with shadows and a reflection 1.196 against 1.242 ms; primary rays alone unchanged).
+//    against 1.85 ms with shadows and a reflection on an H100; 25% slower on lavapipe.
 //
-// Tried and not kept: descending up to three levels in one iteration, the words of all of them read
-// together (each is addressed by the voxel at the ray's point alone). Fewer iterations (4K primary
-// rays 8.0 against 10.1 per pixel) but slower (H100, 4K with shadows and a reflection 1.45 against
-// 1.24 ms): lanes of a warp that step pay for the larger descent of those that descend.
+// Tried and not kept (session 6): descending up to three levels in one iteration, the words of all
+// of them read together (each is addressed by the voxel at the ray's point alone): fewer iterations
+// (4K primary rays 8.0 against 10.1 per pixel) but slower (H100, 4K with shadows and a reflection
+// 1.45 against 1.24 ms), since the lanes of a warp that step pay for the larger descent of those
+// that descend. Keeping only the exit faces and the shift between iterations (the distances, last
+// cell and edge recomputed per step): 39 instead of 46 registers for primary rays, 2% faster with
+// shadows, but primary rays 1-8% slower on an H100 and an H200 (720x416 0.158 against 0.146 ms).
 
 #include "occupancy.glsl"
 
@@ -56,6 +55,7 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
     TraceResult r = noHit();
     vec3 invD = safeInverse(d);
     ivec3 stepDir = ivec3(d.x < 0.0 ? -1 : 1, d.y < 0.0 ? -1 : 1, d.z < 0.0 ? -1 : 1);
+    ivec3 ahead = ivec3(greaterThan(stepDir, ivec3(0))); // 1 where the exit face is the cell's upper one
     int topLevel = OCCUPANCY.counts.x - 1;
 
     float t = tStart;
@@ -66,11 +66,12 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
     int shift = level < 0 ? 0 : 2 + 2 * level;
     ivec3 cell = voxel >> shift;
     uint maxSteps = uint(4 * (size.x + size.y + size.z) + 64);
-    // The cell's exit faces as floats (integers times a power of two: exact); `ahead` is 1 where the
-    // exit face is the cell's upper one. The indexed form also keeps the exit distances, updating
-    // `tMax[axis]` alone per step.
-    ivec3 ahead = (stepDir + 1) >> 1;
-    vec3 face = vec3(cell + ahead) * float(1 << shift);
+    // The cell's exit faces as floats (integers times a power of two: exact) and the level's last cell.
+    // Both forms recompute them on a level change; the predicated step keeps `face` current, the
+    // indexed step updates `tMax[axis]` alone.
+    float edge = float(1 << shift);
+    vec3 face = vec3(cell + ahead) * edge;
+    uvec3 lastCell = uvec3((size - 1) >> shift);
     vec3 tMax = (face - o) * invD;
     ivec4 wordKey = ivec4(-1); // indexed form: group and level of the word in `word`
     uvec2 word = predicated && level >= 0 ? occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)] : uvec2(0u);
@@ -90,13 +91,12 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
                 // within the volume: the point may round just outside a partial cell at its edge).
                 level--;
                 shift -= 2;
-                cell = clamp(ivec3(floor(o + d * t)) >> shift, cell << 2, min((cell << 2) + 3, (size - 1) >> shift));
-                face = vec3(cell + ahead) * float(1 << shift);
-                if (predicated) {
-                    if (level >= 0) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
-                } else {
-                    tMax = (face - o) * invD;
-                }
+                lastCell = uvec3((size - 1) >> shift);
+                cell = clamp(ivec3(floor(o + d * t)) >> shift, cell << 2, min((cell << 2) + 3, ivec3(lastCell)));
+                edge *= 0.25;
+                face = vec3(cell + ahead) * edge;
+                tMax = (face - o) * invD;
+                if (predicated && level >= 0) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
                 continue;
             }
         } else {
@@ -105,7 +105,6 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
         }
         int climb;
         if (predicated) {
-            tMax = (face - o) * invD;
             bool stepX = tMax.x <= tMax.y && tMax.x <= tMax.z;
             bool stepY = !stepX && tMax.y <= tMax.z;
             bool stepZ = !stepX && !stepY;
@@ -116,14 +115,14 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
             if (stepX) cell.x += stepDir.x;
             if (stepY) cell.y += stepDir.y;
             if (stepZ) cell.z += stepDir.z;
-            if (any(greaterThan(uvec3(cell), uvec3((size - 1) >> shift)))) return r;
+            if (any(greaterThan(uvec3(cell), lastCell))) return r;
             ivec3 changed = before ^ cell;
             climb = min(findMSB(changed.x | changed.y | changed.z) >> 1, topLevel - level);
             if (climb <= 0) {
-                float edge = float(1 << shift);
                 if (stepX) face.x += float(stepDir.x) * edge;
                 if (stepY) face.y += float(stepDir.y) * edge;
                 if (stepZ) face.z += float(stepDir.z) * edge;
+                tMax = (face - o) * invD;
                 continue;
             }
         } else {
@@ -146,11 +145,10 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
         level += climb;
         shift += 2 * climb;
         cell >>= 2 * climb;
-        face = vec3(cell + ahead) * float(1 << shift);
-        if (predicated) {
-            word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
-        } else {
-            tMax = (face - o) * invD;
-        }
+        edge = float(1 << shift);
+        face = vec3(cell + ahead) * edge;
+        lastCell = uvec3((size - 1) >> shift);
+        tMax = (face - o) * invD;
+        if (predicated) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
     }
 }

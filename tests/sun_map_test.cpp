@@ -1,6 +1,7 @@
 // The sun height map (sun_map.comp) only shortens shadow rays: frames with it must equal frames
 // without it bit for bit, for any sun direction, texel edge, camera, edit and mirror bounce, while
 // their shadow rays take fewer steps.
+#include <memory>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -58,6 +59,16 @@ Palette mirrorPalette()
     Palette palette;
     palette.materials[3].reflect = 0.7f; // the floating boxes: their mirror images have shadow rays too
     return palette;
+}
+
+// A 64x40x64 shadowScene on the GPU, for the scenes with entities.
+std::unique_ptr<GpuWorld> makeShadowWorld(gpu::Context& context, std::mt19937& rng, const Palette& palette)
+{
+    glm::ivec3 size(64, 40, 64);
+    auto world = std::make_unique<GpuWorld>(context, GpuWorldDesc{size, 8, false});
+    world->upload(shadowScene(rng, size));
+    world->uploadPalette(palette);
+    return world;
 }
 
 struct Frame {
@@ -185,11 +196,8 @@ TEST_F(GpuTest, SunGridCastsTheSameEntityShadowsAsTheBvh)
     std::mt19937 rng(77);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     std::normal_distribution<float> g(0.0f, 1.0f);
-    glm::ivec3 size(64, 40, 64);
-    VoxelVolume volume = shadowScene(rng, size);
-    GpuWorld world(context(), {size, 8, false});
-    world.upload(volume);
-    world.uploadPalette(mirrorPalette());
+    std::unique_ptr<GpuWorld> shadowWorld = makeShadowWorld(context(), rng, mirrorPalette());
+    GpuWorld& world = *shadowWorld;
     std::vector<VoxelVolume> shapes;
     shapes.push_back(makeSphereVolume(3.5f, 5));
     shapes.push_back(makeBoxVolume({6, 2, 5}, 3)); // reflective, so mirror rays' shadows meet the grid too
@@ -240,6 +248,74 @@ TEST_F(GpuTest, SunGridCastsTheSameEntityShadowsAsTheBvh)
             EXPECT_EQ(renderFrame(unrolled, world, camera, s, &pool).color, unshadowed) << "sun " << k;
         }
     }
+}
+
+// Mirror rays deferred to a pass of their own (the GPUs' choice) must give the frame of one pass: the
+// mirror pass rebuilds each reflecting hit's light from its record, and its rays start where the
+// main pass's would have gone on. Both loops of the one-pass frame, one and two bounces, with and
+// without shadows; reflecting world boxes and reflecting rotated entities.
+TEST_F(GpuTest, DeferredMirrorRaysGiveTheSameFrame)
+{
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::normal_distribution<float> g(0.0f, 1.0f);
+    Palette palette = mirrorPalette();
+    palette.materials[2].reflect = 0.4f; // the hills' second material too: long mirror walks
+    std::unique_ptr<GpuWorld> shadowWorld = makeShadowWorld(context(), rng, palette);
+    GpuWorld& world = *shadowWorld;
+    std::vector<VoxelVolume> shapes;
+    shapes.push_back(makeSphereVolume(3.5f, 3));
+    shapes.push_back(makeBoxVolume({6, 2, 5}, 5));
+    shapes.push_back(makeBoxVolume({4, 4, 4}, 3));
+    GpuEntityPool pool(context(), {1u << 20, 1u << 18, 64, 2});
+    for (int i = 0; i < 40; ++i) {
+        GpuEntityPool::Handle handle = pool.add(shapes[size_t(i) % shapes.size()]);
+        glm::vec3 position(u(rng) * 64.0f, 14.0f + u(rng) * 20.0f, u(rng) * 64.0f);
+        pool.setTransform(handle, position, glm::normalize(glm::quat(g(rng), g(rng), g(rng), g(rng))));
+    }
+    pool.commit();
+    const int w = 96, h = 72;
+    Renderer deferred(context(), w, h), unrolled(context(), w, h), single(context(), w, h);
+    deferred.setDeferredMirrors(true);
+    unrolled.setDeferredMirrors(false);
+    unrolled.setSingleTraceSite(false);
+    single.setDeferredMirrors(false);
+    size_t frames = 0;
+    for (int k = 0; k < 4; ++k) {
+        Camera camera;
+        camera.position = k == 3 ? glm::vec3(20.0f, 26.0f, 14.0f) : glm::vec3(32.0f + 70.0f * std::cos(1.3f * k), 55.0f, 32.0f + 70.0f * std::sin(1.3f * k));
+        camera.lookAt = glm::vec3(32.0f, 16.0f, 32.0f);
+        for (int variant = 0; variant < 4; ++variant) {
+            RenderSettings s;
+            s.width = w;
+            s.height = h;
+            s.sunDirection = glm::normalize(glm::vec3(0.4f, 0.8f, 0.2f * float(k) - 0.3f));
+            s.reflections = 1 + variant % 2;
+            s.shadows = variant < 2;
+            for (const GpuEntityPool* entities : std::initializer_list<const GpuEntityPool*>{nullptr, &pool}) {
+                Renderer& whole = entities ? single : unrolled;
+                whole.render(world, entities, camera, s);
+                std::vector<uint8_t> color = whole.readColor();
+                std::vector<float> depth = whole.readDepth();
+                std::vector<uint32_t> heat = whole.readHeat();
+                deferred.render(world, entities, camera, s);
+                std::string where = "camera " + std::to_string(k) + ", variant " + std::to_string(variant) + (entities ? ", entities" : "");
+                EXPECT_EQ(deferred.readColor(), color) << where;
+                EXPECT_EQ(deferred.readDepth(), depth) << where;
+                std::vector<uint32_t> deferredHeat = deferred.readHeat();
+                if (entities) {
+                    // The one-call-site loop takes a tile's entities after the world, so its rays count
+                    // other steps; the unrolled loop's order is the deferred passes' order.
+                    unrolled.render(world, entities, camera, s);
+                    EXPECT_EQ(unrolled.readColor(), color) << where << ", unrolled";
+                    heat = unrolled.readHeat();
+                }
+                EXPECT_EQ(deferredHeat, heat) << where;
+                ++frames;
+            }
+        }
+    }
+    EXPECT_EQ(frames, 32u);
 }
 
 } // namespace

@@ -18,6 +18,8 @@ namespace {
 
 // Image size from which GPUs run the beam pre-pass (see record()).
 constexpr size_t kBeamMinimumGpuPixels = 500'000;
+// Entity count up to which GPUs defer mirror rays to a pass of their own (see deferMirrors).
+constexpr uint32_t kDeferMirrorsMaximumEntities = 4096;
 
 gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
 {
@@ -27,7 +29,7 @@ gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            0,
                            "raycast",
                            std::move(specialization)};
@@ -129,6 +131,20 @@ void Renderer::setPredicatedWorldWalk(bool predicated) { predicatedWorldWalk_ = 
 
 void Renderer::setSingleTraceSite(bool single) { singleTraceSite_ = single ? 1 : 0; }
 
+void Renderer::setDeferredMirrors(bool deferred) { deferredMirrors_ = deferred ? 1 : 0; }
+
+bool Renderer::deferMirrors(int bounces, uint32_t entityCount) const
+{
+    if (bounces <= 0) return false;
+    if (deferredMirrors_ >= 0) return deferredMirrors_ != 0;
+    // Measured (H200, thesis world, 4K, shadows and a reflection): with 10 / 100 / 1,000 rotated
+    // entities 1.62 / 2.00 / 2.94 ms deferred against 1.95 / 2.60 / 3.72 in one pass, since primary and
+    // shadow rays run with the registers of a frame without mirrors (80 against 125). The world
+    // alone loses (1.30 against 1.24 ms; the mirror pass's long walks over the pool end the frame
+    // alone), and so do 10,000 entities (8.72 against 8.16). lavapipe: not measured, one pass.
+    return !onCpuDevice() && entityCount > 0 && entityCount <= kDeferMirrorsMaximumEntities;
+}
+
 void Renderer::setBeamTileScale(int scale)
 {
     require(scale >= 0 && scale <= 16, "render: beam tile scale must be 0..16");
@@ -142,7 +158,7 @@ uint32_t Renderer::beamSegments() const
     return onCpuDevice() ? 1u : 8u;
 }
 
-gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities)
+gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities, RaycastPass pass)
 {
     bool predicated = predicatedWorldWalk_ >= 0 ? predicatedWorldWalk_ != 0 : !onCpuDevice();
     // Frames with entities and mirror bounces trace every ray through one traceScene call (raycast.comp).
@@ -152,9 +168,9 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     // (H100, 4K, shadows and a reflection, 1,000 entities): one call site 3.67 ms, with entities first
     // 3.72, the unrolled loop 3.89; 10 and 100 entities favour the unrolled loop (1.81 against 1.90 ms,
     // 2.40 against 2.55), 1,000 the one call site.
-    bool singleTraceSite = entities && bounces > 0 && (singleTraceSite_ < 0 || singleTraceSite_ != 0);
+    bool singleTraceSite = entities && bounces > 0 && pass == RaycastPass::Whole && (singleTraceSite_ < 0 || singleTraceSite_ != 0);
     bool entitiesFirst = entitiesFirst_ >= 0 ? entitiesFirst_ != 0 : !singleTraceSite;
-    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 | uint32_t(singleTraceSite) << 19;
+    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 | uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
@@ -162,7 +178,8 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     uint32_t gpuDevice = onCpuDevice() ? 0u : 1u;
     variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, gpuDevice,
                                                                           1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite ? 1u : 0u,
-                                                                          entitiesFirst ? 1u : 0u}))});
+                                                                          entitiesFirst ? 1u : 0u, pass == RaycastPass::DeferMirrors ? 1u : 0u,
+                                                                          pass == RaycastPass::Mirrors ? 1u : 0u}))});
     return variants_.back().pipeline;
 }
 
@@ -236,6 +253,7 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
             .bind(10, entities->voxels()).bind(11, entities->counts());
     else
         for (uint32_t b = 7; b <= 11; ++b) bound.set.bind(b, noEntities_);
+    bound.set.bind(17, mirrorRecords_.handle() != VK_NULL_HANDLE ? mirrorRecords_ : noEntities_);
 
     // Scratch of the rebuilds (the beam pyramid's occupancy rows, then the sun map's full cells): each
     // build writes and reads it within the frame's rebuild passes, so one buffer serves both.
@@ -382,9 +400,21 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     timestamps_.write(cmd, 3);
     lastBeamRan_ = beam;
-    lastVariant_ = &raycastVariant(flags, params.image.w, hasEntities);
+    bool deferred = deferMirrors(params.image.w, hasEntities ? entities->entityCount() : 0u);
+    if (deferred && mirrorRecords_.handle() == VK_NULL_HANDLE) {
+        // Allocated by the first frame that needs them; every set made before gets them too.
+        mirrorRecords_ = gpu::Buffer(context_, {size_t(width_) * size_t(height_) * 4 * sizeof(uint32_t)});
+        for (auto& bound : sets_) bound.set.bind(17, mirrorRecords_);
+    }
+    lastVariant_ = &raycastVariant(flags, params.image.w, hasEntities, deferred ? RaycastPass::DeferMirrors : RaycastPass::Whole);
     lastVariant_->bind(cmd, sets.set.handle());
-    vkCmdDispatch(cmd, uint32_t((width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X), uint32_t((height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y), 1);
+    uint32_t groupsX = uint32_t((width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X), groupsY = uint32_t((height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y);
+    vkCmdDispatch(cmd, groupsX, groupsY, 1);
+    if (deferred) {
+        gpu::computeBarrier(cmd);
+        raycastVariant(flags, params.image.w, hasEntities, RaycastPass::Mirrors).bind(cmd, sets.set.handle());
+        vkCmdDispatch(cmd, groupsX, groupsY, 1);
+    }
     timestamps_.write(cmd, 1);
     if (settings.medianFilter) {
         gpu::computeBarrier(cmd);

@@ -67,6 +67,10 @@ public:
     // Whether frames with entities and mirror bounces trace all rays through one call site
     // (raycast.comp); settable so tests compare both loops.
     void setSingleTraceSite(bool single);
+    // Whether frames with mirror bounces trace them in a pass of their own after primary and shadow
+    // rays (raycast.comp); by default GPUs do for frames with entities (see deferMirrors), settable so
+    // tests compare both on one device.
+    void setDeferredMirrors(bool deferred);
 
     // Device bytes of what the renderer derives from a world it has drawn (beam pyramid, sun height
     // map, their build scratch); per-image buffers and entity lists not included.
@@ -91,7 +95,10 @@ private:
         uint32_t key;
         gpu::ComputePipeline pipeline;
     };
-    gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities);
+    // A frame's raycast in one pass, or the main pass that defers mirror rays and the mirror pass.
+    enum class RaycastPass : uint32_t { Whole, DeferMirrors, Mirrors };
+    gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities, RaycastPass pass);
+    bool deferMirrors(int bounces, uint32_t entityCount) const;
     uint32_t beamSegments() const; // invocations per tile in the beam pass
     int beamTileScale() const;
     int beamTileScaleSetting_ = 0;
@@ -99,6 +106,8 @@ private:
     float sunMapTexel_ = 2.0f;
     int entitiesFirst_ = -1;      // -1: the default
     int singleTraceSite_ = -1;    // -1: the default
+    int deferredMirrors_ = -1;    // -1: the per-device choice
+    gpu::Buffer mirrorRecords_;   // a MirrorRecord per pixel, allocated by the first frame deferring mirrors
     // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
     bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
     std::vector<RaycastVariant> variants_;

@@ -53,6 +53,10 @@
 #define TILE_LIST_INTS 48
 #define SUN_LIST_CAPACITY 15
 #define SUN_LIST_INTS 16
+/* Mirror records (raycast.comp's deferred mirror rays): one uvec4 per pixel, x = hit entity + 2
+ * (1: the world; 0: no mirror ray follows), y = the empty cell before the hit, x and y as 16-bit
+ * two's complement (x low), z = its z (16 bits) | material << 16 | lit << 24 | face normal code << 25
+ * (2 axis + 1 where it points along +axis, in the hit volume's space), w unused. */
 #define SUN_CELL_TEXELS 4               /* sun height map texels per side of a sun grid cell (shadow rays' entity lists) */
 
 #include "shared_prelude.h"
