@@ -109,10 +109,10 @@ float coneEntry(vec3 o, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
 // The entities whose boxes the tile's cone meets, so its primary rays test those alone instead of
 // each walking the BVH, nearest first (rays that take the entities before the world find their
 // closest hit early and skip the rest cheaply; each entity's entry distance goes with it, below which
-// none of the tile's rays can hit it, so a ray stops at the first one beyond its hit). The BVH walk finds the leaves whose boxes the cone
-// meets; each entity of such a leaf is then tested with its own rotated box, in its local space
-// (the rotation keeps distances, so the same grown-box argument holds there). More than fit: -1,
-// and the rays walk the BVH.
+// none of the tile's rays can hit it, so a ray stops at the first one beyond its hit). The BVH walk
+// finds the leaves whose boxes the cone meets; each entity of such a leaf is then tested with its
+// own rotated box, in its local space (the rotation keeps distances, so the same grown-box argument
+// holds there). More than fit: -1, and the rays walk the BVH.
 void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
 {
     int base = int(tileIndex) * TILE_LIST_INTS;

@@ -149,10 +149,8 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
     }
     if (entitiesFirst || (anyHit && best.r.hit) || ENTITY_COUNT == 0) return best;
     if (fromList) {
-        for (int i = 0; i < listed; ++i) {
-            if (!anyHit && intBitsToFloat(tileEntities[entryBounds + i]) >= tBest) break;
+        for (int i = 0; i < listed && (anyHit || intBitsToFloat(tileEntities[entryBounds + i]) < tBest); ++i)
             if (traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, anyHit, best, tBest)) return best;
-        }
         return best;
     }
 

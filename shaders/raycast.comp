@@ -158,6 +158,7 @@ void main()
     float worldStart = 0.0;
     int worldLevel = -1;
     int tileList = -1;
+    bool deferred = false; // the main pass left this pixel's mirror rays to the mirror pass
     if (beam) {
         uint tile = (group.y / uint(params.beam.x)) * uint(params.beam.y) + group.x / uint(params.beam.x);
         tileList = ENTITY_COUNT > 0 ? int(tile) * TILE_LIST_INTS : -1;
@@ -238,7 +239,6 @@ void main()
             start = ivec3(bitfieldExtract(int(record.y), 0, 16), bitfieldExtract(int(record.y), 16, 16), bitfieldExtract(int(record.z), 0, 16));
             firstBounce = 1;
         }
-        bool deferred = false;
         for (int bounce = firstBounce; bounce <= bounces; ++bounce) {
             SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, kHuge, bounce == 0 ? worldLevel : -1, bounce == 0 ? tileList : -1,
                                       secondary, fromEntity, start, useOctree, false);
@@ -275,19 +275,14 @@ void main()
             start = hit.r.previous;
         }
         if (kDeferMirrors != 0 && !deferred) mirrorRecords[index].x = 0u;
-        if (kMirrorPass != 0) {
-            imageStore(colorImage, pixel, vec4(pow(clamp(radiance, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0));
-            heat[index] += steps;
-            return;
-        }
-        if (deferred) {
-            depth[index] = primaryDepth;
-            heat[index] = steps;
-            return;
-        }
     }
 
-    imageStore(colorImage, pixel, vec4(pow(clamp(radiance, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0));
-    depth[index] = primaryDepth;
-    heat[index] = steps;
+    // A deferred pixel gets its colour from the mirror pass, which adds its steps to the main pass's.
+    if (!deferred) imageStore(colorImage, pixel, vec4(pow(clamp(radiance, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0));
+    if (kMirrorPass != 0) {
+        heat[index] += steps;
+    } else {
+        depth[index] = primaryDepth;
+        heat[index] = steps;
+    }
 }
