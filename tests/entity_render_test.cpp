@@ -62,10 +62,15 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
     for (const auto& v : volumes) handles.push_back(pool.add(v));
 
     const int w = 96, h = 72;
-    // Primary rays take their tile's entities after the world or before it (Renderer::setEntitiesFirst).
-    Renderer renderers[2] = {Renderer(context(), w, h), Renderer(context(), w, h)};
+    // Primary rays take their tile's entities after the world or before it (Renderer::setEntitiesFirst);
+    // beam tiles of 2x2 and 3x3 raycast tiles (as GPUs have at 4K and above) list the entities of
+    // their wider cones.
+    Renderer renderers[4] = {Renderer(context(), w, h), Renderer(context(), w, h), Renderer(context(), w, h), Renderer(context(), w, h)};
     renderers[1].setEntitiesFirst(true);
     renderers[0].setEntitiesFirst(false);
+    renderers[2].setBeamTileScale(2);
+    renderers[3].setBeamTileScale(3);
+    renderers[3].setEntitiesFirst(true);
     size_t bad = 0, total = 0, entityPixels = 0;
     for (int trial = 0; trial < 8; ++trial) {
         std::vector<CpuEntity> cpu;
@@ -101,7 +106,7 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
             renderer.render(gpuWorld, &pool, camera, s);
             std::vector<float> depth = renderer.readDepth();
             size_t b = test::depthMismatches(depth, reference, 2e-3, 2e-4);
-            EXPECT_LE(b, 8u) << "trial " << trial << ", entities first " << (&renderer == &renderers[1]);
+            EXPECT_LE(b, 8u) << "trial " << trial << ", renderer " << (&renderer - renderers);
             bad += b;
             total += depth.size();
         }

@@ -22,6 +22,8 @@ struct BenchOptions {
     bool quick = false;            // small sizes (lavapipe / CI smoke runs)
     std::vector<std::string> only; // suite names to run; empty = all
     int worldSize = 512;
+    std::vector<int> entityCounts; // the entities suite's counts; empty = 10, 100, 1,000, 10,000
+    bool onlyLargest = false;      // render at the largest image size only (3840x2160; 640x360 with quick)
 };
 
 // Suites implemented in their own files.

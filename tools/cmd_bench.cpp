@@ -27,18 +27,37 @@ namespace {
 
 const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
+    "                   [--entities N,N,...] [--largest]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
-    "--quick uses small sizes (for lavapipe and CI smoke runs).\n";
+    "--quick uses small sizes (for lavapipe and CI smoke runs).\n"
+    "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
+    "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n";
 
-// Renders warm-up frames for at least 200 ms of wall time: after seconds of CPU work (generating the
-// world, filling a large entity pool) a GPU's clock has dropped, and a few frames are too short for it
-// to ramp up again (seen on an H100: the first row after a 10,000-entity pool ran 2.5x slower in two
-// runs of three, the next row on the same pool did not).
+// Renders warm-up frames (the callable returns a frame's GPU milliseconds) for at least 200 ms of
+// wall time and until the GPU's speed has settled: after seconds of CPU work (generating the world,
+// filling a large entity pool, compiling a pipeline variant) a GPU's clock has dropped, and a few
+// frames are too short for it to ramp up again (seen on an H100: the first row after a 10,000-entity
+// pool ran 2.5x slower in two runs of three; on an H200 the first frames with new variants ran up to
+// 7x slower, at its idle clock, for more than 200 ms). Settled: the median of the last eight frames
+// within 3% of the eight before; at most 3 s.
 template <class Frame>
 void warmUp(Frame&& frame)
 {
     auto start = std::chrono::steady_clock::now();
-    for (int n = 0; n < 1000 && (n < 3 || std::chrono::steady_clock::now() - start < std::chrono::milliseconds(200)); ++n) frame();
+    std::vector<double> ms;
+    auto settled = [&] {
+        if (ms.size() < 16) return false;
+        std::vector<double> last(ms.end() - 8, ms.end()), before(ms.end() - 16, ms.end() - 8);
+        std::sort(last.begin(), last.end());
+        std::sort(before.begin(), before.end());
+        return std::abs(last[4] - before[4]) <= 0.03 * before[4];
+    };
+    for (;;) {
+        ms.push_back(frame());
+        auto elapsed = std::chrono::steady_clock::now() - start;
+        if (elapsed > std::chrono::seconds(3) || ms.size() >= 2000) break;
+        if (ms.size() >= 3 && elapsed >= std::chrono::milliseconds(200) && settled()) break;
+    }
 }
 
 double median(std::vector<double> v)
@@ -103,6 +122,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
                                 {"octree+shadows+reflections", true, true, 1}};
     std::vector<glm::ivec2> sizes = {{720, 416}, {1088, 720}, {1920, 1088}, {3840, 2160}};
     if (options.quick) sizes = {{640, 360}};
+    if (options.onlyLargest) sizes = {sizes.back()};
     Camera camera = thesisCamera(n);
     for (glm::ivec2 size : sizes) {
         Renderer renderer(context, size.x, size.y);
@@ -116,7 +136,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             s.reflections = mode.reflections;
             s.beam = mode.beam;
             s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
-            warmUp([&] { renderer.render(gpuWorld, camera, s); });
+            warmUp([&] { return renderer.render(gpuWorld, camera, s).raycastMs; });
             if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front())
                 logInfo("raycast shader, ", mode.name, ": ", stats);
             std::vector<double> ms, beamMs;
@@ -176,6 +196,8 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
         sizes = {{640, 360}};
         counts = {10, 100};
     }
+    if (!options.entityCounts.empty()) counts = options.entityCounts;
+    if (options.onlyLargest) sizes = {sizes.back()};
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     std::normal_distribution<float> g(0.0f, 1.0f);
@@ -203,16 +225,24 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
                 s.height = size.y;
                 s.reflections = reflections;
                 s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
-                warmUp([&] { renderer.render(gpuWorld, &pool, camera, s); });
+                warmUp([&] { return renderer.render(gpuWorld, &pool, camera, s).raycastMs; });
                 if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front() && !fixedCoverage)
                     logInfo("raycast shader, ", count, " entities, ", reflections ? "shadows+reflection" : "shadows", ": ", stats);
-                std::vector<double> ms;
-                for (int f = 0; f < frames; ++f) ms.push_back(renderer.render(gpuWorld, &pool, camera, s).raycastMs);
+                std::vector<double> ms, mainMs, mirrorMs;
+                bool deferred = false;
+                for (int f = 0; f < frames; ++f) {
+                    FrameTimings timings = renderer.render(gpuWorld, &pool, camera, s);
+                    deferred = timings.deferredMirrors;
+                    ms.push_back(timings.raycastMs);
+                    mainMs.push_back(timings.mainPassMs);
+                    mirrorMs.push_back(timings.mirrorPassMs);
+                }
                 double m = median(ms);
+                std::string passes = deferred ? concat("; main pass ", median(mainMs), ", mirror pass ", median(mirrorMs), " ms") : std::string();
                 if (fixedCoverage && reflections) continue;
                 rows.push_back({"entities", concat(count, " entities ", fixedCoverage ? "fixed coverage " : "", reflections ? "shadows+reflection " : "shadows ", size.x, "x", size.y), m, "ms",
                                 concat(fixedCoverage ? "edge ~ 1/sqrt(count)" : count >= 1000 ? "32^3" : "16^3..64^3", " rotated entities, thesis world ", n, "^3; ",
-                                       double(size.x) * size.y / (m * 1e-3) / 1e9, " G primary rays/s")});
+                                       double(size.x) * size.y / (m * 1e-3) / 1e9, " G primary rays/s", passes)});
             }
         }
     }
@@ -255,7 +285,7 @@ int runBench(const Args& args)
         std::fputs(kBenchUsage, stdout);
         return 0;
     }
-    checkArgs(args, {"--help", "--json", "--quick"}, {"--only", "--world", "--frames", "--device"});
+    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities"});
     BenchOptions options;
     options.quick = hasFlag(args, "--quick");
     options.worldSize = flagInt(args, "--world", options.quick ? 128 : 512);
@@ -266,6 +296,19 @@ int runBench(const Args& args)
     std::stringstream list(only);
     for (std::string item; std::getline(list, item, ',');)
         if (!item.empty()) options.only.push_back(item);
+    std::stringstream counts(flagValue(args, "--entities"));
+    for (std::string item; std::getline(counts, item, ',');) {
+        if (item.empty()) continue;
+        size_t used = 0;
+        int count = -1;
+        try {
+            count = std::stoi(item, &used);
+        } catch (const std::exception&) {
+        }
+        require(used == item.size() && count >= 1 && count <= 100000, concat("--entities: '", item, "' is not a count in 1..100000"));
+        options.entityCounts.push_back(count);
+    }
+    options.onlyLargest = hasFlag(args, "--largest");
     auto wanted = [&](const char* suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
 
     std::vector<BenchRow> rows;

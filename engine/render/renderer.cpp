@@ -184,7 +184,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
 }
 
 Renderer::Renderer(gpu::Context& context, int width, int height)
-    : context_(context), width_(width), height_(height), timestamps_(context, 5)
+    : context_(context), width_(width), height_(height), timestamps_(context, 6)
 {
     require(width > 0 && height > 0 && width <= 16384 && height <= 16384,
             concat("render: image size ", width, "x", height, " out of range 1..16384"));
@@ -410,6 +410,8 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     lastVariant_->bind(cmd, sets.set.handle());
     uint32_t groupsX = uint32_t((width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X), groupsY = uint32_t((height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y);
     vkCmdDispatch(cmd, groupsX, groupsY, 1);
+    timestamps_.write(cmd, 5);
+    lastDeferred_ = deferred;
     if (deferred) {
         gpu::computeBarrier(cmd);
         raycastVariant(flags, params.image.w, hasEntities, RaycastPass::Mirrors).bind(cmd, sets.set.handle());
@@ -433,12 +435,16 @@ FrameTimings Renderer::render(GpuWorld& world, const GpuEntityPool* entities, co
 
 FrameTimings Renderer::lastTimings() const
 {
-    std::vector<double> ms = timestamps_.readMilliseconds(5);
+    std::vector<double> ms = timestamps_.readMilliseconds(6);
     FrameTimings t;
-    // Slots: 0 frame start, 4 after the rebuilds, 3 after the beam, 1 after the raycast, 2 the end.
+    // Slots: 0 frame start, 4 after the rebuilds, 3 after the beam, 5 after the main pass, 1 after the
+    // raycast, 2 the end.
     t.rebuildMs = lastRebuilt_ ? ms[4] - ms[0] : 0.0;
     t.raycastMs = ms[1] - ms[4];
     t.beamMs = lastBeamRan_ ? ms[3] - ms[4] : 0.0;
+    t.mainPassMs = ms[5] - ms[3];
+    t.mirrorPassMs = ms[1] - ms[5];
+    t.deferredMirrors = lastDeferred_;
     t.medianMs = ms[2] - ms[1];
     t.totalMs = ms[2] - ms[0];
     return t;

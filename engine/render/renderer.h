@@ -14,6 +14,9 @@ struct FrameTimings {
     double rebuildMs = 0.0; // structures derived from the voxels, rebuilt when they changed (0: not this frame)
     double raycastMs = 0.0; // the beam pass and the raycast
     double beamMs = 0.0;    // of which the beam pass (tile starts and entity lists)
+    double mainPassMs = 0.0;   // of which the raycast's main pass (all of it when mirrors are not deferred)
+    double mirrorPassMs = 0.0; // of which the mirror pass (deferred mirror rays)
+    bool deferredMirrors = false; // whether the frame deferred its mirror rays (the mirror pass ran)
     double medianMs = 0.0;
     double totalMs = 0.0;
 };
@@ -142,6 +145,7 @@ private:
     const gpu::ComputePipeline* lastVariant_ = nullptr;
     bool lastBeamRan_ = false;
     bool lastRebuilt_ = false;
+    bool lastDeferred_ = false;
 };
 
 // Host-side heat map colouring: iterations scaled by `scale` (0: by the image's maximum) through a

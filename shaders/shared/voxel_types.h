@@ -49,8 +49,8 @@
  * TILE_LIST_CAPACITY entities nearest first, then their cone entry distances (float bits) at
  * 1 + TILE_LIST_CAPACITY; per sun grid cell SUN_LIST_INTS ints, a count (above SUN_LIST_CAPACITY: too
  * many) and the entities, unordered. */
-#define TILE_LIST_CAPACITY 23
-#define TILE_LIST_INTS 48
+#define TILE_LIST_CAPACITY 31
+#define TILE_LIST_INTS 64
 #define SUN_LIST_CAPACITY 15
 #define SUN_LIST_INTS 16
 /* Mirror records (raycast.comp's deferred mirror rays): one uvec4 per pixel, x = hit entity + 2
