@@ -33,6 +33,13 @@ const char* kBenchUsage =
     "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
     "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n";
 
+double median(std::vector<double> v)
+{
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
 // Renders warm-up frames (the callable returns a frame's GPU milliseconds) for at least 200 ms of
 // wall time and until the GPU's speed has settled: after seconds of CPU work (generating the world,
 // filling a large entity pool, compiling a pipeline variant) a GPU's clock has dropped, and a few
@@ -47,10 +54,8 @@ void warmUp(Frame&& frame)
     std::vector<double> ms;
     auto settled = [&] {
         if (ms.size() < 16) return false;
-        std::vector<double> last(ms.end() - 8, ms.end()), before(ms.end() - 16, ms.end() - 8);
-        std::sort(last.begin(), last.end());
-        std::sort(before.begin(), before.end());
-        return std::abs(last[4] - before[4]) <= 0.03 * before[4];
+        double last = median({ms.end() - 8, ms.end()}), before = median({ms.end() - 16, ms.end() - 8});
+        return std::abs(last - before) <= 0.03 * before;
     };
     for (;;) {
         ms.push_back(frame());
@@ -58,13 +63,6 @@ void warmUp(Frame&& frame)
         if (elapsed > std::chrono::seconds(3) || ms.size() >= 2000) break;
         if (ms.size() >= 3 && elapsed >= std::chrono::milliseconds(200) && settled()) break;
     }
-}
-
-double median(std::vector<double> v)
-{
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
 }
 
 struct RenderMode {
@@ -299,14 +297,9 @@ int runBench(const Args& args)
     std::stringstream counts(flagValue(args, "--entities"));
     for (std::string item; std::getline(counts, item, ',');) {
         if (item.empty()) continue;
-        size_t used = 0;
-        int count = -1;
-        try {
-            count = std::stoi(item, &used);
-        } catch (const std::exception&) {
-        }
-        require(used == item.size() && count >= 1 && count <= 100000, concat("--entities: '", item, "' is not a count in 1..100000"));
-        options.entityCounts.push_back(count);
+        std::optional<long> count = parseInteger(item);
+        require(count && *count >= 1 && *count <= 100000, concat("--entities: '", item, "' is not a count in 1..100000"));
+        options.entityCounts.push_back(int(*count));
     }
     options.onlyLargest = hasFlag(args, "--largest");
     auto wanted = [&](const char* suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
