@@ -31,7 +31,7 @@ uint entityVoxel(ivec3 size, int firstByte, ivec3 voxel)
 #define TRACE_SIZE entitySize.xyz
 #define TRACE_LEVELS entitySize.w
 #define TRACE_LEAF_SHIFT entityData.z
-#define TRACE_START_LEVEL 99
+#define TRACE_START_LEVEL entityData.w // below the levels where every cell is occupied (gpu_entities.cpp)
 #define TRACE_COUNT(level, voxel) \
     entityCount(entitySize.xyz, entityData.z, entities[entityIndex].levelOffsets[(level) >> 2][(level) & 3] + entityData.y, level, voxel)
 #define TRACE_VOXEL(voxel) entityVoxel(entitySize.xyz, entityData.x, voxel)
@@ -131,6 +131,12 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
         for (int i = 0; i < listed && intBitsToFloat(tileEntities[entryBounds + i]) < tBest; ++i)
             traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, false, best, tBest);
         worldEnd = min(worldEnd, tBest);
+    }
+    if (anyHit && fromList) {
+        // Shadow rays: any entity hit ends the ray, so their cell's entities go before the world walk.
+        for (int i = 0; i < listed; ++i)
+            if (traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, true, best, tBest)) return best;
+        listed = 0;
     }
     bool inWorld = secondary && startEntity < 0;
     // The world through its occupancy pyramid; plain mode (no acceleration) by the voxel DDA alone.

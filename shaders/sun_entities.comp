@@ -1,10 +1,9 @@
 // Per frame: the entities each cell of the sun grid may hold, for shadow rays. The sun grid lies in
 // the sun height map's plane (voxel_types.h), SUN_CELL_TEXELS map texels to a cell, so a shadow ray
 // p + t s stays in one cell, and an entity can block it only where the projection of its box covers
-// that cell. One invocation per entity adds it to every cell its projected box overlaps (the box's
-// eight corners bound the projection), with SUN_LIST_INTS ints per cell (voxel_types.h): the count,
-// then the entities. A count above SUN_LIST_CAPACITY means too many: those rays walk the BVH.
-// The counts are cleared before.
+// that cell. One invocation per entity adds it to every cell its projected box (a hexagon) overlaps,
+// with SUN_LIST_INTS ints per cell (voxel_types.h): the count, then the entities. A count above
+// SUN_LIST_CAPACITY means too many: those rays walk the BVH. The counts are cleared before.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "voxel_types.h"
@@ -23,23 +22,52 @@ void main()
     vec3 size = vec3(entities[entity].size.xyz);
     vec3 translation = vec3(entities[entity].worldToLocal[0].w, entities[entity].worldToLocal[1].w, entities[entity].worldToLocal[2].w);
     vec4 U = params.sunAxisU, V = params.sunAxisV;
+    // The box's corners on the sun grid's plane: corner c at corners[c], bit k of c set where it lies at
+    // the box's far side on local axis k.
+    vec2 corners[8];
     vec2 lo = vec2(1e30), hi = vec2(-1e30);
     for (int corner = 0; corner < 8; ++corner) {
         // world = R (local - t), local = R^T world + t, with R's rows in localToWorld.
         vec3 local = vec3((corner & 1) != 0 ? size.x : 0.0, (corner & 2) != 0 ? size.y : 0.0, (corner & 4) != 0 ? size.z : 0.0) - translation;
         vec3 world = vec3(dot(entities[entity].localToWorld[0].xyz, local), dot(entities[entity].localToWorld[1].xyz, local),
                           dot(entities[entity].localToWorld[2].xyz, local));
-        vec2 at = vec2(dot(world, U.xyz) + U.w, dot(world, V.xyz) + V.w);
-        lo = min(lo, at);
-        hi = max(hi, at);
+        corners[corner] = vec2(dot(world, U.xyz) + U.w, dot(world, V.xyz) + V.w);
+        lo = min(lo, corners[corner]);
+        hi = max(hi, corners[corner]);
+    }
+    // The projected box is a hexagon whose edges run along the three projected box edges, so beyond
+    // the bounding rectangle's axes, a cell it misses is apart from it along one of those edges'
+    // normals (separating axes of two convex polygons). Each normal's extent over the corners:
+    vec2 normals[3];
+    vec2 extents[3];
+    for (int k = 0; k < 3; ++k) {
+        vec2 edge = corners[1 << k] - corners[0];
+        normals[k] = vec2(-edge.y, edge.x);
+        float a = 1e30, b = -1e30;
+        for (int corner = 0; corner < 8; ++corner) {
+            float x = dot(normals[k], corners[corner]);
+            a = min(a, x);
+            b = max(b, x);
+        }
+        extents[k] = vec2(a, b);
     }
     // A hundredth of a texel covers the rounding of the corners and of the rays' projections.
+    const float margin = 0.01;
+    const float halfCell = 0.5 * float(SUN_CELL_TEXELS);
     ivec2 cells = params.sunMap.zw;
-    ivec2 a = max(ivec2(floor((lo - 0.01) / float(SUN_CELL_TEXELS))), ivec2(0));
-    ivec2 b = min(ivec2(floor((hi + 0.01) / float(SUN_CELL_TEXELS))), cells - 1);
+    ivec2 a = max(ivec2(floor((lo - margin) / float(SUN_CELL_TEXELS))), ivec2(0));
+    ivec2 b = min(ivec2(floor((hi + margin) / float(SUN_CELL_TEXELS))), cells - 1);
     int base = params.entities.z;
     for (int y = a.y; y <= b.y; ++y)
         for (int x = a.x; x <= b.x; ++x) {
+            vec2 centre = (vec2(x, y) + 0.5) * float(SUN_CELL_TEXELS);
+            bool apart = false;
+            for (int k = 0; k < 3; ++k) {
+                vec2 n = normals[k];
+                float c = dot(n, centre), r = (halfCell + margin) * (abs(n.x) + abs(n.y));
+                apart = apart || c + r < extents[k].x - margin * length(n) || c - r > extents[k].y + margin * length(n);
+            }
+            if (apart) continue;
             int list = base + (y * cells.x + x) * SUN_LIST_INTS;
             int slot = atomicAdd(sceneLists[list], 1);
             if (slot < SUN_LIST_CAPACITY) sceneLists[list + 1 + slot] = entity;

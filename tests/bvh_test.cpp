@@ -242,6 +242,24 @@ EntityBvh build(const std::vector<EntityBox>& byId)
     return bvh;
 }
 
+// Rays enter an entity below the levels that hold a solid voxel in every cell.
+TEST(EntityStartLevel, StartsBelowTheLevelsWithoutEmptyCells)
+{
+    auto startLevel = [](const VoxelVolume& volume) {
+        CountOctree octree(volume.size(), 8);
+        octree.build(volume);
+        return entityStartLevel(octree);
+    };
+    EXPECT_EQ(startLevel(makeSphereVolume(16.0f, 2)), -1); // no empty 8^3 leaf: the voxels
+    EXPECT_EQ(startLevel(makeBoxVolume({32, 16, 32}, 2)), -1);
+    EXPECT_EQ(startLevel(makeSphereVolume(32.0f, 2)), 0); // empty corner leaves, no empty 16^3 cell
+    VoxelVolume one({32, 32, 32});
+    one.set({3, 3, 3}, 1);
+    EXPECT_EQ(startLevel(one), 1); // only the root is full
+    VoxelVolume empty({32, 32, 32});
+    EXPECT_EQ(startLevel(empty), 2); // the root, which ends the ray at once
+}
+
 TEST(Bvh, EveryEntityOnceAndBoundsNest)
 {
     for (Layout layout : {Layout::Uniform, Layout::Clustered, Layout::Identical, Layout::Flat})

@@ -226,17 +226,20 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
                 warmUp([&] { return renderer.render(gpuWorld, &pool, camera, s).raycastMs; });
                 if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front() && !fixedCoverage)
                     logInfo("raycast shader, ", count, " entities, ", reflections ? "shadows+reflection" : "shadows", ": ", stats);
-                std::vector<double> ms, mainMs, mirrorMs;
+                std::vector<double> ms, beamMs, mainMs, mirrorMs;
                 bool deferred = false;
                 for (int f = 0; f < frames; ++f) {
                     FrameTimings timings = renderer.render(gpuWorld, &pool, camera, s);
                     deferred = timings.deferredMirrors;
                     ms.push_back(timings.raycastMs);
+                    beamMs.push_back(timings.beamMs);
                     mainMs.push_back(timings.mainPassMs);
                     mirrorMs.push_back(timings.mirrorPassMs);
                 }
                 double m = median(ms);
-                std::string passes = deferred ? concat("; main pass ", median(mainMs), ", mirror pass ", median(mirrorMs), " ms") : std::string();
+                // The beam pass also collects the tiles' entity lists.
+                std::string passes = concat("; beam pass ", median(beamMs), " ms");
+                if (deferred) passes += concat(", main pass ", median(mainMs), ", mirror pass ", median(mirrorMs), " ms");
                 if (fixedCoverage && reflections) continue;
                 rows.push_back({"entities", concat(count, " entities ", fixedCoverage ? "fixed coverage " : "", reflections ? "shadows+reflection " : "shadows ", size.x, "x", size.y), m, "ms",
                                 concat(fixedCoverage ? "edge ~ 1/sqrt(count)" : count >= 1000 ? "32^3" : "16^3..64^3", " rotated entities, thesis world ", n, "^3; ",

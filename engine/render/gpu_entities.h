@@ -50,6 +50,11 @@ private:
     std::vector<EntityBox> scratch_;
 };
 
+// The count level rays entering an entity with this octree start at (EntityRecord::data.w): just below
+// the lowest level whose every cell holds a solid voxel (-1: the voxel level; an empty volume its
+// root). Any level gives the same hits; this one skips only descents that are certain.
+int entityStartLevel(const CountOctree& octree);
+
 struct GpuEntityPoolDesc {
     uint32_t voxelBytes = 64u << 20;   // pool for all entity voxels
     uint32_t countCapacity = 4u << 20; // pool for all entity octree counts (uint32 each)
@@ -99,6 +104,7 @@ private:
         glm::ivec3 size{0};
         Allocation voxels{}, counts{};
         CountOctreeLayout layout;
+        int startLevel = 0; // where rays entering the volume start (EntityRecord::data.w)
         glm::vec3 position{0.0f};
         glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
     };

@@ -78,7 +78,8 @@ struct EntityRecord {
     vec4 worldToLocal[3];               /* rows of R^T in xyz, translation in w: local = M * world + w */
     vec4 localToWorld[3];               /* rows of R (normals back to world) */
     ivec4 size;                         /* xyz: local size in voxels, w: octree level count */
-    ivec4 data;                         /* x: first voxel byte in the pool (multiple of 4), y: first count, z: leaf shift */
+    ivec4 data;                         /* x: first voxel byte in the pool (multiple of 4), y: first count, z: leaf shift,
+                                           w: the count level rays entering it start at (-1: voxels) */
     ivec4 levelOffsets[2];              /* level l's offset from data.y at [l / 4][l % 4] */
 };
 
