@@ -133,12 +133,12 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
             traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, false, best, tBest);
         worldEnd = min(worldEnd, tBest);
     }
-    if (anyHit && fromList) {
-        // Shadow rays: any entity hit ends the ray, so their cell's entities go before the world walk
-        // (H100, 1,000 entities at 4K with shadows: 1.57 against 1.60 ms).
+    // Shadow rays: any entity hit ends the ray, so their cell's entities go before the world walk
+    // (H100, 1,000 entities at 4K with shadows: 1.57 against 1.60 ms).
+    bool shadowList = fromList && anyHit;
+    if (shadowList) {
         for (int i = 0; i < listed; ++i)
             if (traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, true, best, tBest)) return best;
-        listed = 0;
     }
     bool inWorld = secondary && startEntity < 0;
     // The world through its occupancy pyramid; plain mode (no acceleration) by the voxel DDA alone.
@@ -155,10 +155,10 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
         best.normal = codeNormal(best.normalCode);
         tBest = world.t;
     }
-    if (entitiesFirst || (anyHit && best.r.hit) || ENTITY_COUNT == 0) return best;
+    if (entitiesFirst || shadowList || (anyHit && best.r.hit) || ENTITY_COUNT == 0) return best;
     if (fromList) {
-        for (int i = 0; i < listed && (anyHit || intBitsToFloat(tileEntities[entryBounds + i]) < tBest); ++i)
-            if (traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, anyHit, best, tBest)) return best;
+        for (int i = 0; i < listed && intBitsToFloat(tileEntities[entryBounds + i]) < tBest; ++i)
+            traceOneEntity(tileEntities[tileList + 1 + i], o, d, secondary, startEntity, start, false, best, tBest);
         return best;
     }
 

@@ -38,23 +38,27 @@ void main()
     // The projected box is a hexagon whose edges run along the three projected box edges, so beyond
     // the bounding rectangle's axes, a cell it misses is apart from it along one of those edges'
     // normals (separating axes of two convex polygons). H100, 1,000 entities at 4K with shadows: 1.60
-    // against 1.72 ms with the rectangle alone. Each normal's extent over the corners:
+    // against 1.72 ms with the rectangle alone. A hundredth of a texel covers the rounding of the
+    // corners and of the rays' projections.
+    const float margin = 0.01;
+    const float halfCell = 0.5 * float(SUN_CELL_TEXELS);
+    // Per normal: the hexagon's extent along it, grown by the margin and by the reach of a cell (also
+    // grown by the margin) from its centre, so a cell is apart when its centre lies outside.
     vec2 normals[3];
     vec2 extents[3];
     for (int k = 0; k < 3; ++k) {
         vec2 edge = corners[1 << k] - corners[0];
-        normals[k] = vec2(-edge.y, edge.x);
+        vec2 n = vec2(-edge.y, edge.x);
         float a = 1e30, b = -1e30;
         for (int corner = 0; corner < 8; ++corner) {
-            float x = dot(normals[k], corners[corner]);
+            float x = dot(n, corners[corner]);
             a = min(a, x);
             b = max(b, x);
         }
-        extents[k] = vec2(a, b);
+        float reach = (halfCell + margin) * (abs(n.x) + abs(n.y));
+        normals[k] = n;
+        extents[k] = vec2(a - margin * length(n) - reach, b + margin * length(n) + reach);
     }
-    // A hundredth of a texel covers the rounding of the corners and of the rays' projections.
-    const float margin = 0.01;
-    const float halfCell = 0.5 * float(SUN_CELL_TEXELS);
     ivec2 cells = params.sunMap.zw;
     ivec2 a = max(ivec2(floor((lo - margin) / float(SUN_CELL_TEXELS))), ivec2(0));
     ivec2 b = min(ivec2(floor((hi + margin) / float(SUN_CELL_TEXELS))), cells - 1);
@@ -64,9 +68,8 @@ void main()
             vec2 centre = (vec2(x, y) + 0.5) * float(SUN_CELL_TEXELS);
             bool apart = false;
             for (int k = 0; k < 3; ++k) {
-                vec2 n = normals[k];
-                float c = dot(n, centre), r = (halfCell + margin) * (abs(n.x) + abs(n.y));
-                apart = apart || c + r < extents[k].x - margin * length(n) || c - r > extents[k].y + margin * length(n);
+                float c = dot(normals[k], centre);
+                apart = apart || c < extents[k].x || c > extents[k].y;
             }
             if (apart) continue;
             int list = base + (y * cells.x + x) * SUN_LIST_INTS;

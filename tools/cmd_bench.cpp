@@ -33,6 +33,16 @@ const char* kBenchUsage =
     "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
     "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n";
 
+// The non-empty items of a comma-separated flag value.
+std::vector<std::string> commaSeparated(const std::string& text)
+{
+    std::vector<std::string> items;
+    std::stringstream list(text);
+    for (std::string item; std::getline(list, item, ',');)
+        if (!item.empty()) items.push_back(item);
+    return items;
+}
+
 double median(std::vector<double> v)
 {
     if (v.empty()) return 0.0;
@@ -293,13 +303,8 @@ int runBench(const Args& args)
     require(options.worldSize >= 16 && options.worldSize <= 2048, "--world: must be in 16..2048");
     int frames = flagInt(args, "--frames", options.quick ? 5 : 50);
     require(frames >= 1 && frames <= 100000, "--frames: must be in 1..100000");
-    std::string only = flagValue(args, "--only");
-    std::stringstream list(only);
-    for (std::string item; std::getline(list, item, ',');)
-        if (!item.empty()) options.only.push_back(item);
-    std::stringstream counts(flagValue(args, "--entities"));
-    for (std::string item; std::getline(counts, item, ',');) {
-        if (item.empty()) continue;
+    options.only = commaSeparated(flagValue(args, "--only"));
+    for (const std::string& item : commaSeparated(flagValue(args, "--entities"))) {
         std::optional<long> count = parseInteger(item);
         require(count && *count >= 1 && *count <= 100000, concat("--entities: '", item, "' is not a count in 1..100000"));
         options.entityCounts.push_back(int(*count));
