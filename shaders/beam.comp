@@ -147,6 +147,17 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
                                 localO, localD);
                     float key = coneEntry(localO, safeInverse(localD), tanTheta, vec3(0.0), vec3(entities[entity].size.xyz));
                     if (key >= kHuge) continue;
+                    // The bounding sphere of its solid voxels (EntityRecord::bounds): the cone misses
+                    // it when its centre lies farther than the radius outside the cone's tangent
+                    // plane (the cone is convex, so the plane's distance bounds the cone's), and a
+                    // ray's hit lies no nearer than the centre's distance less the radius.
+                    vec4 sphere = entities[entity].bounds;
+                    vec3 oc = sphere.xyz - localO;
+                    float along = dot(oc, localD), across = length(oc - along * localD);
+                    float cosTheta = inversesqrt(1.0 + tanTheta * tanTheta);
+                    float margin = 0.01 + 1e-5 * abs(along);
+                    if (sphere.w < 0.0 || (across - along * tanTheta) * cosTheta > sphere.w + margin) continue;
+                    key = max(key, length(oc) - sphere.w - margin);
                     if (found == TILE_LIST_CAPACITY) {
                         found = -1;
                         break;

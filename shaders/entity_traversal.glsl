@@ -86,8 +86,26 @@ bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity,
     bool fromHere = secondary && entity == startEntity;
     ivec4 size = entities[entity].size;
     if (!fromHere && !entersEntity(localO, localD, vec3(size.xyz), tBest)) return false;
+    // Every solid voxel lies in the entity's bounding sphere, so a ray that misses it cannot hit the
+    // entity, and one that meets it walks only from a little before its entry to a little after its
+    // exit. The start point then lies outside the sphere, in an empty voxel, as after the beam pass.
+    // The perpendicular form keeps the miss distance accurate far from the centre; the margin
+    // covers the distances' rounding.
+    float tFrom = 0.0, tTo = tBest;
+    if (!fromHere) {
+        vec4 sphere = entities[entity].bounds;
+        vec3 oc = localO - sphere.xyz;
+        float along = dot(oc, localD);
+        vec3 across = oc - along * localD;
+        float h = sphere.w * sphere.w - dot(across, across);
+        if (sphere.w < 0.0 || h < 0.0) return false;
+        float chord = sqrt(h), margin = 0.05 + 1e-5 * abs(along);
+        tFrom = max(0.0, -along - chord - margin);
+        tTo = min(tBest, -along + chord + margin);
+        if (tFrom > tTo) return false;
+    }
     ivec4 data = entities[entity].data;
-    TraceResult r = traceEntity(localO, localD, 0.0, tBest, fromHere, start, true, -1, size, data, entity);
+    TraceResult r = traceEntity(localO, localD, tFrom, tTo, fromHere, start, true, -1, size, data, entity);
     best.steps += r.steps;
     if (r.hit && r.t < tBest) {
         tBest = r.t;

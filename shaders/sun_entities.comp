@@ -59,6 +59,17 @@ void main()
         normals[k] = n;
         extents[k] = vec2(a - margin * length(n) - reach, b + margin * length(n) + reach);
     }
+    // The bounding sphere of its solid voxels (EntityRecord::bounds) casts a disc: a cell farther from
+    // the disc's centre than its radius is apart too. It bounds the rectangle as well.
+    vec4 sphere = entities[entity].bounds;
+    if (sphere.w < 0.0) return;
+    vec3 sphereLocal = sphere.xyz - translation;
+    vec3 sphereWorld = vec3(dot(entities[entity].localToWorld[0].xyz, sphereLocal), dot(entities[entity].localToWorld[1].xyz, sphereLocal),
+                            dot(entities[entity].localToWorld[2].xyz, sphereLocal));
+    vec2 disc = vec2(dot(sphereWorld, U.xyz) + U.w, dot(sphereWorld, V.xyz) + V.w);
+    float discRadius = sphere.w * length(U.xyz) + margin;
+    lo = max(lo, disc - discRadius);
+    hi = min(hi, disc + discRadius);
     ivec2 cells = params.sunMap.zw;
     ivec2 a = max(ivec2(floor((lo - margin) / float(SUN_CELL_TEXELS))), ivec2(0));
     ivec2 b = min(ivec2(floor((hi + margin) / float(SUN_CELL_TEXELS))), cells - 1);
@@ -71,7 +82,8 @@ void main()
                 float c = dot(normals[k], centre);
                 apart = apart || c < extents[k].x || c > extents[k].y;
             }
-            if (apart) continue;
+            vec2 outside = max(abs(centre - disc) - halfCell, vec2(0.0));
+            if (apart || dot(outside, outside) > discRadius * discRadius) continue;
             int list = base + (y * cells.x + x) * SUN_LIST_INTS;
             int slot = atomicAdd(sceneLists[list], 1);
             if (slot < SUN_LIST_CAPACITY) sceneLists[list + 1 + slot] = entity;

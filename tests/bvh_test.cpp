@@ -260,6 +260,75 @@ TEST(EntityStartLevel, StartsBelowTheLevelsWithoutEmptyCells)
     EXPECT_EQ(startLevel(empty), 2); // the root, which ends the ray at once
 }
 
+// An entity's solid bounds hold every point of every solid voxel, in its local space (the box is the
+// exact one, the sphere no larger than its farthest voxel corner needs) and in the world at any
+// rotation; an empty volume has none.
+TEST(EntitySolidBounds, HoldEverySolidVoxelAndLittleMore)
+{
+    std::mt19937 rng(23);
+    std::uniform_int_distribution<int> edge(1, 24);
+    std::normal_distribution<float> n(0.0f, 1.0f);
+    for (int trial = 0; trial < 60; ++trial) {
+        SCOPED_TRACE(testing::Message() << "trial " << trial);
+        glm::ivec3 size(edge(rng), edge(rng), edge(rng));
+        VoxelVolume volume(size);
+        // Sparse clusters, a single voxel, or a dense block with holes.
+        std::bernoulli_distribution solid(trial % 3 == 0 ? 0.002 : trial % 3 == 1 ? 0.05 : 0.9);
+        for (auto& v : volume.data()) v = solid(rng) ? MaterialId(1) : kEmpty;
+        if (trial == 1) std::fill(volume.data().begin(), volume.data().end(), kEmpty);
+        if (trial == 4) {
+            std::fill(volume.data().begin(), volume.data().end(), kEmpty);
+            volume.set(size - 1, 2);
+        }
+        EntitySolidBounds bounds = entitySolidBounds(volume);
+        glm::ivec3 lo = size, hi(0);
+        double farthest = 0.0;
+        std::vector<glm::ivec3> voxels;
+        for (int z = 0; z < size.z; ++z)
+            for (int y = 0; y < size.y; ++y)
+                for (int x = 0; x < size.x; ++x)
+                    if (volume.at({x, y, z}) != kEmpty) voxels.push_back({x, y, z});
+        if (voxels.empty()) {
+            EXPECT_TRUE(bounds.empty());
+            continue;
+        }
+        ASSERT_FALSE(bounds.empty());
+        for (glm::ivec3 v : voxels) {
+            lo = glm::min(lo, v);
+            hi = glm::max(hi, v + 1);
+            for (int corner = 0; corner < 8; ++corner) {
+                glm::dvec3 p = glm::dvec3(v) + glm::dvec3(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+                double distance = glm::length(p - glm::dvec3(bounds.centre));
+                farthest = std::max(farthest, distance);
+                EXPECT_LE(distance, double(bounds.radius));
+            }
+        }
+        EXPECT_EQ(bounds.lo, lo);
+        EXPECT_EQ(bounds.hi, hi);
+        EXPECT_LE(double(bounds.radius), farthest + 0.05);
+        // World bounds at a random rotation hold every corner's world position.
+        glm::quat rotation = glm::normalize(glm::quat(n(rng), n(rng), n(rng), n(rng)));
+        glm::vec3 position(n(rng) * 100.0f, n(rng) * 100.0f, n(rng) * 100.0f);
+        glm::vec3 worldLo, worldHi, boxLo, boxHi;
+        GpuEntityPool::solidWorldBounds(size, bounds, position, rotation, worldLo, worldHi);
+        GpuEntityPool::worldBounds(size, position, rotation, boxLo, boxHi);
+        glm::dmat3 r = glm::mat3_cast(rotation);
+        for (glm::ivec3 v : voxels)
+            for (int corner = 0; corner < 8; ++corner) {
+                glm::dvec3 local = glm::dvec3(v) + glm::dvec3(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+                glm::dvec3 world = r * (local - glm::dvec3(size) * 0.5) + glm::dvec3(position);
+                for (int axis = 0; axis < 3; ++axis) {
+                    EXPECT_GE(world[axis], double(worldLo[axis]));
+                    EXPECT_LE(world[axis], double(worldHi[axis]));
+                }
+            }
+        for (int axis = 0; axis < 3; ++axis) {
+            EXPECT_GE(worldLo[axis], boxLo[axis] - 0.01f);
+            EXPECT_LE(worldHi[axis], boxHi[axis] + 0.01f);
+        }
+    }
+}
+
 TEST(Bvh, EveryEntityOnceAndBoundsNest)
 {
     for (Layout layout : {Layout::Uniform, Layout::Clustered, Layout::Identical, Layout::Flat})

@@ -19,7 +19,7 @@ TEST_F(GpuTest, RenderParamsLayoutMatchesShader)
     static_assert(sizeof(gpu::OctreeInfo) == 16 * (2 + VOXEL_MAX_LEVELS));
     static_assert(sizeof(gpu::OccupancyInfo) == 16 * (1 + OCCUPANCY_MAX_LEVELS));
     static_assert(sizeof(gpu::RenderParams) == 16 * 12 + sizeof(gpu::OctreeInfo) + sizeof(gpu::OccupancyInfo));
-    static_assert(sizeof(gpu::EntityRecord) == 16 * 10);
+    static_assert(sizeof(gpu::EntityRecord) == 16 * 11);
     static_assert(sizeof(gpu::BvhNode) == 64);
     // The beam pass's structs: only 16-byte vectors (std140 uniform) and four scalars (std430).
     static_assert(sizeof(gpu::BeamLevel) == 32);

@@ -236,19 +236,20 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
                 warmUp([&] { return renderer.render(gpuWorld, &pool, camera, s).raycastMs; });
                 if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front() && !fixedCoverage)
                     logInfo("raycast shader, ", count, " entities, ", reflections ? "shadows+reflection" : "shadows", ": ", stats);
-                std::vector<double> ms, beamMs, mainMs, mirrorMs;
+                std::vector<double> ms, sunGridMs, beamMs, mainMs, mirrorMs;
                 bool deferred = false;
                 for (int f = 0; f < frames; ++f) {
                     FrameTimings timings = renderer.render(gpuWorld, &pool, camera, s);
                     deferred = timings.deferredMirrors;
                     ms.push_back(timings.raycastMs);
+                    sunGridMs.push_back(timings.sunGridMs);
                     beamMs.push_back(timings.beamMs);
                     mainMs.push_back(timings.mainPassMs);
                     mirrorMs.push_back(timings.mirrorPassMs);
                 }
                 double m = median(ms);
                 // The beam pass also collects the tiles' entity lists.
-                std::string passes = concat("; beam pass ", median(beamMs), " ms");
+                std::string passes = concat("; sun grid ", median(sunGridMs), " ms, beam pass ", median(beamMs), " ms");
                 if (deferred) passes += concat(", main pass ", median(mainMs), ", mirror pass ", median(mirrorMs), " ms");
                 if (fixedCoverage && reflections) continue;
                 rows.push_back({"entities", concat(count, " entities ", fixedCoverage ? "fixed coverage " : "", reflections ? "shadows+reflection " : "shadows ", size.x, "x", size.y), m, "ms",

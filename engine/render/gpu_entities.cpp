@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cfloat>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 
@@ -314,6 +315,47 @@ int entityStartLevel(const CountOctree& octree)
     return layout.levelCount() - 1;
 }
 
+EntitySolidBounds entitySolidBounds(const VoxelVolume& volume)
+{
+    // Per row of x, its first and last solid voxel: the box needs no more, and a row's farthest
+    // voxel corner from any centre is on one of those two voxels.
+    struct Row {
+        int y, z, first, last;
+    };
+    std::vector<Row> rows;
+    const glm::ivec3 size = volume.size();
+    const std::vector<MaterialId>& voxels = volume.data();
+    EntitySolidBounds bounds;
+    bounds.lo = size;
+    bounds.hi = glm::ivec3(0);
+    for (int z = 0; z < size.z; ++z)
+        for (int y = 0; y < size.y; ++y) {
+            const MaterialId* row = voxels.data() + volume.index({0, y, z});
+            int first = 0, last = size.x - 1;
+            while (first < size.x && row[first] == kEmpty) ++first;
+            if (first == size.x) continue;
+            while (row[last] == kEmpty) --last;
+            rows.push_back({y, z, first, last});
+            bounds.lo = glm::min(bounds.lo, glm::ivec3(first, y, z));
+            bounds.hi = glm::max(bounds.hi, glm::ivec3(last + 1, y + 1, z + 1));
+        }
+    if (rows.empty()) return EntitySolidBounds{};
+    glm::dvec3 centre = glm::dvec3(bounds.lo + bounds.hi) * 0.5;
+    auto farthest = [](int v, double c) { return std::max(std::abs(double(v) - c), std::abs(double(v + 1) - c)); };
+    double radius2 = 0.0;
+    for (const Row& row : rows) {
+        double dx = std::max(farthest(row.first, centre.x), farthest(row.last, centre.x));
+        double dy = farthest(row.y, centre.y), dz = farthest(row.z, centre.z);
+        radius2 = std::max(radius2, dx * dx + dy * dy + dz * dz);
+    }
+    bounds.centre = glm::vec3(centre);
+    // Slack for the shader's float test (entity_traversal.glsl): with it, a ray that can hit a voxel
+    // passes at least 0.04 r voxels^2 inside the sphere's squared radius r^2, far above the rounding of its
+    // miss distance, so its chord is accurate to the margin the shader adds along the ray.
+    bounds.radius = float(std::sqrt(radius2) * (1.0 + 1e-5) + 0.02);
+    return bounds;
+}
+
 void EntityBvhBuilder::build(std::vector<EntityBox>& boxes, EntityBvh& bvh)
 {
     require(boxes.size() < (size_t(1) << (31 - BVH_LEAF_COUNT_BITS)), "entity BVH: too many entities for a leaf link");
@@ -359,6 +401,25 @@ void GpuEntityPool::worldBounds(glm::ivec3 size, glm::vec3 position, glm::quat r
     extent += glm::vec3(1e-3f) + 1e-5f * glm::abs(position);
     lo = position - extent;
     hi = position + extent;
+}
+
+void GpuEntityPool::solidWorldBounds(glm::ivec3 size, const EntitySolidBounds& solid, glm::vec3 position, glm::quat rotation,
+                                     glm::vec3& lo, glm::vec3& hi)
+{
+    if (solid.empty()) {
+        worldBounds(size, position, rotation, lo, hi);
+        return;
+    }
+    glm::mat3 r = glm::mat3_cast(rotation);
+    // The solid box and the sphere share their centre.
+    glm::vec3 centre = r * (solid.centre - glm::vec3(size) * 0.5f) + position;
+    glm::vec3 half = glm::vec3(solid.hi - solid.lo) * 0.5f;
+    glm::vec3 extent(0.0f);
+    for (int col = 0; col < 3; ++col) extent += glm::abs(r[col]) * half[col];
+    extent = glm::min(extent, glm::vec3(solid.radius));
+    extent += glm::vec3(1e-3f) + 1e-5f * (glm::abs(position) + glm::vec3(size));
+    lo = centre - extent;
+    hi = centre + extent;
 }
 
 GpuEntityPool::Handle GpuEntityPool::add(const VoxelVolume& volume)
@@ -434,6 +495,7 @@ void GpuEntityPool::queueVolume(Handle handle, const VoxelVolume& volume)
     CountOctree octree(volume.size(), desc_.leafSize);
     octree.build(volume);
     slot.startLevel = entityStartLevel(octree);
+    slot.solid = entitySolidBounds(volume);
     PendingUpload counts{&counts_, VkDeviceSize(slot.counts.offset) * sizeof(uint32_t), {}};
     counts.bytes.resize(octree.memoryBytes());
     std::memcpy(counts.bytes.data(), octree.counts().data(), counts.bytes.size());
@@ -453,6 +515,7 @@ gpu::EntityRecord GpuEntityPool::record(const Slot& slot) const
     r.size = glm::ivec4(slot.size, slot.layout.levelCount());
     r.data = glm::ivec4(int(slot.voxels.offset * kVoxelUnit), int(slot.counts.offset), slot.layout.leafShift(), slot.startLevel);
     for (int l = 0; l < slot.layout.levelCount(); ++l) r.levelOffsets[l / 4][l % 4] = int(slot.layout.levelOffset(l));
+    r.bounds = glm::vec4(slot.solid.centre, slot.solid.radius);
     return r;
 }
 
@@ -466,7 +529,7 @@ void GpuEntityPool::commit()
         frameRecords_[i] = record(slots_[i]);
         EntityBox box{};
         box.id = int(i);
-        worldBounds(slots_[i].size, slots_[i].position, slots_[i].rotation, box.lo, box.hi);
+        solidWorldBounds(slots_[i].size, slots_[i].solid, slots_[i].position, slots_[i].rotation, box.lo, box.hi);
         bvhBoxes_.push_back(box);
     }
     bvhBuilder_.build(bvhBoxes_, bvh_);

@@ -55,6 +55,20 @@ private:
 // root). Any level gives the same hits; this one skips only descents that are certain.
 int entityStartLevel(const CountOctree& octree);
 
+// Where an entity's solid voxels lie in its local space: their box [lo, hi) and a sphere, centred on
+// that box, that holds every point of every solid voxel (EntityRecord::bounds). Rays skip an entity
+// whose sphere they miss and walk it only between the sphere's entry and exit, the tile lists and
+// the sun grid drop entities by it, and the BVH boxes the world box of both. They are recomputed
+// from the voxels at every upload (the only way an entity's voxels change), so they never cull a
+// hit. Without a solid voxel: radius < 0 (rays skip the entity).
+struct EntitySolidBounds {
+    glm::ivec3 lo{0}, hi{0};
+    glm::vec3 centre{0.0f};
+    float radius = -1.0f;
+    bool empty() const { return radius < 0.0f; }
+};
+EntitySolidBounds entitySolidBounds(const VoxelVolume& volume);
+
 struct GpuEntityPoolDesc {
     uint32_t voxelBytes = 64u << 20;   // pool for all entity voxels
     uint32_t countCapacity = 4u << 20; // pool for all entity octree counts (uint32 each)
@@ -95,6 +109,12 @@ public:
 
     // World-space bounds of an entity (its rotated local box).
     static void worldBounds(glm::ivec3 size, glm::vec3 position, glm::quat rotation, glm::vec3& lo, glm::vec3& hi);
+    // World-space bounds of an entity's solid voxels: the world box of their rotated local box and of
+    // their sphere, whichever is smaller per axis (the rotated local box for an empty entity). What
+    // its BVH leaf holds.
+    static void solidWorldBounds(glm::ivec3 size, const EntitySolidBounds& solid, glm::vec3 position, glm::quat rotation, glm::vec3& lo,
+                                 glm::vec3& hi);
+    const EntitySolidBounds& solidBounds(Handle handle) const { return slots_[handle].solid; }
 
 private:
     static constexpr uint32_t kVoxelUnit = 64; // allocation granularity of the voxel pool, bytes
@@ -105,6 +125,7 @@ private:
         Allocation voxels{}, counts{};
         CountOctreeLayout layout;
         int startLevel = 0; // where rays entering the volume start (EntityRecord::data.w)
+        EntitySolidBounds solid;
         glm::vec3 position{0.0f};
         glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
     };

@@ -184,7 +184,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
 }
 
 Renderer::Renderer(gpu::Context& context, int width, int height)
-    : context_(context), width_(width), height_(height), timestamps_(context, 6)
+    : context_(context), width_(width), height_(height), timestamps_(context, 7)
 {
     require(width > 0 && height > 0 && width <= 16384 && height <= 16384,
             concat("render: image size ", width, "x", height, " out of range 1..16384"));
@@ -392,6 +392,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         vkCmdDispatch(cmd, (entities->entityCount() + 63) / 64, 1, 1);
         gpu::computeBarrier(cmd);
     }
+    timestamps_.write(cmd, 6);
     if (beam) {
         beam_[hasEntities ? 1 : 0].bind(cmd, sets.beamSet.handle());
         uint32_t tilesPerGroup = 64u / beamSegments();
@@ -435,13 +436,14 @@ FrameTimings Renderer::render(GpuWorld& world, const GpuEntityPool* entities, co
 
 FrameTimings Renderer::lastTimings() const
 {
-    std::vector<double> ms = timestamps_.readMilliseconds(6);
+    std::vector<double> ms = timestamps_.readMilliseconds(7);
     FrameTimings t;
-    // Slots: 0 frame start, 4 after the rebuilds, 3 after the beam, 5 after the main pass, 1 after the
-    // raycast, 2 the end.
+    // Slots: 0 frame start, 4 after the rebuilds, 6 after the sun grid, 3 after the beam, 5 after the
+    // main pass, 1 after the raycast, 2 the end.
     t.rebuildMs = lastRebuilt_ ? ms[4] - ms[0] : 0.0;
     t.raycastMs = ms[1] - ms[4];
-    t.beamMs = lastBeamRan_ ? ms[3] - ms[4] : 0.0;
+    t.sunGridMs = ms[6] - ms[4];
+    t.beamMs = lastBeamRan_ ? ms[3] - ms[6] : 0.0;
     t.mainPassMs = ms[5] - ms[3];
     t.mirrorPassMs = ms[1] - ms[5];
     t.deferredMirrors = lastDeferred_;

@@ -13,6 +13,7 @@ namespace voxel {
 struct FrameTimings {
     double rebuildMs = 0.0; // structures derived from the voxels, rebuilt when they changed (0: not this frame)
     double raycastMs = 0.0; // the beam pass and the raycast
+    double sunGridMs = 0.0; // of which the sun grid's entity lists (frames with entities and shadows)
     double beamMs = 0.0;    // of which the beam pass (tile starts and entity lists)
     double mainPassMs = 0.0;   // of which the raycast's main pass (all of it when mirrors are not deferred)
     double mirrorPassMs = 0.0; // of which the mirror pass (deferred mirror rays)

@@ -81,6 +81,8 @@ struct EntityRecord {
     ivec4 data;                         /* x: first voxel byte in the pool (multiple of 4), y: first count, z: leaf shift,
                                            w: the count level rays entering it start at (-1: voxels) */
     ivec4 levelOffsets[2];              /* level l's offset from data.y at [l / 4][l % 4] */
+    vec4 bounds;                        /* xyz: centre of a sphere holding every solid voxel (local), w: its radius
+                                           (< 0: no solid voxel); EntitySolidBounds in gpu_entities.h */
 };
 
 /* Bounding volume hierarchy over the entities' world AABBs (binned SAH), rebuilt on the CPU each
