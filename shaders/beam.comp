@@ -121,6 +121,7 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
     float keys[TILE_LIST_CAPACITY];
     if (params.entities.x > 0) {
         vec3 invD = safeInverse(d);
+        float cosTheta = inversesqrt(1.0 + tanTheta * tanTheta);
         int stack[BVH_STACK_SIZE];
         int top = 0;
         int link = 0;
@@ -154,7 +155,6 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
                     vec4 sphere = entities[entity].bounds;
                     vec3 oc = sphere.xyz - localO;
                     float along = dot(oc, localD), across = length(oc - along * localD);
-                    float cosTheta = inversesqrt(1.0 + tanTheta * tanTheta);
                     float margin = 0.01 + 1e-5 * abs(along);
                     if (sphere.w < 0.0 || (across - along * tanTheta) * cosTheta > sphere.w + margin) continue;
                     key = max(key, length(oc) - sphere.w - margin);

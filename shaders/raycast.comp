@@ -38,6 +38,8 @@ layout(constant_id = 7) const int kEntitiesFirst = 0;
 // hit's light from the record and traces the bounces. The image is the same as in one pass.
 layout(constant_id = 8) const int kDeferMirrors = 0;
 layout(constant_id = 9) const int kMirrorPass = 0;
+// The predicated world walk's lazy climbs (world_traversal.glsl): GPUs, large images.
+layout(constant_id = 10) const int kLazyClimbs = 0;
 
 layout(set = 0, binding = 0) uniform utexture3D worldVolume;
 layout(set = 0, binding = 13, r8ui) uniform readonly uimage3D worldStorage; // the same image
@@ -65,6 +67,7 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 #define OCCUPANCY_LEVEL(level) (kSharedLevelTable != 0 ? levelTable[level] : params.occupancy.levels[level])
 #define ENTITY_COUNT (kHasEntities != 0 ? params.entities.x : 0)
 #define PREDICATED_WORLD_WALK kPredicatedWorldWalk
+#define LAZY_CLIMBS kLazyClimbs
 #define BVH_NODE_COUNT params.entities.y
 #define ENTITIES_FIRST kEntitiesFirst
 

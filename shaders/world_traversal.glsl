@@ -26,6 +26,17 @@
 //    that leaves the group always climbs). 0.668 against 0.689 ms for 4K primary rays and 1.74
 //    against 1.85 ms with shadows and a reflection on an H100; 25% slower on lavapipe.
 //
+// Lazy climbs (predicated form, GPUs, images from 1.5 M pixels; the renderer's choice): near surfaces a
+// step out of a group nearly always climbs one level only to find the parent cell occupied and
+// descend again, two iterations that move nothing. The step stays at its level instead when the word
+// says the next cell is worth it (see the step). H100, thesis world (session 9): 4K primary rays 0.544
+// against 0.617 ms (9.3 against 10.1 iterations per pixel), with shadows 0.824 against 0.949, with a
+// reflection 1.016 against 1.161; 1920x1088 0.247 against 0.267; smaller images lose (renderer.cpp).
+// Tried with them: the descent to the voxels reading its voxel in the same iteration (8.6 iterations
+// per pixel at 4K, but 0.598 ms, and 0.643 without the lazy climbs: the descent's work then runs in
+// every iteration a lane of the warp descends); group climbs at level 0 only (0.574) or levels 0 and 1
+// (0.571); the voxel climb alone (0.580); exit distances as one fma (0.566, no gain).
+//
 // Tried and not kept (session 6): descending up to three levels in one iteration, the words of all
 // of them read together (each is addressed by the voxel at the ray's point alone): fewer iterations
 // (4K primary rays 8.0 against 10.1 per pixel) but slower (H100, 4K with shadows and a reflection
@@ -38,6 +49,11 @@
 
 #ifndef PREDICATED_WORLD_WALK
 #define PREDICATED_WORLD_WALK 0
+#endif
+
+// Whether the predicated form takes lazy climbs (below); the includer's choice per device and image.
+#ifndef LAZY_CLIMBS
+#define LAZY_CLIMBS 0
 #endif
 
 #ifndef OCCUPANCY_LEVEL
@@ -74,7 +90,10 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
     uvec3 lastCell = uvec3((size - 1) >> shift);
     vec3 tMax = (face - o) * invD;
     ivec4 wordKey = ivec4(-1); // indexed form: group and level of the word in `word`
-    uvec2 word = predicated && level >= 0 ? occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)] : uvec2(0u);
+    const bool lazy = predicated && LAZY_CLIMBS != 0;
+    // Lazy rays that start at the voxels hold their level-0 group's word from the start.
+    uvec2 word = predicated && (level >= 0 || lazy) ? occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(max(level, 0)), level >= 0 ? cell >> 2 : cell >> 4)]
+                                                    : uvec2(0u);
 
     for (;;) {
         if (++r.steps > maxSteps) return r;
@@ -118,6 +137,23 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
             if (any(greaterThan(uvec3(cell), lastCell))) return r;
             ivec3 changed = before ^ cell;
             climb = min(findMSB(changed.x | changed.y | changed.z) >> 1, topLevel - level);
+            // Lazy climbs: a step that leaves its group, but not the group's parent cell, would climb
+            // one level only to test that parent and descend again where it holds something, which
+            // near surfaces it nearly always does. At the voxels, the level-0 word in registers (read
+            // at the descent, or at the start) answers for the next 4^3 cell; at a level, the new
+            // group's word is nonzero exactly when its parent cell holds something. Where they say
+            // so the ray stays at its level and steps on into the face neighbour; a clear bit or an
+            // empty word takes the usual climb. The walk stays exact (consecutive cells share a
+            // face), but where a descent would have rounded the ray's point into the cell, on a ray
+            // exactly along a voxel face it may take the other of two touching cells.
+            if (lazy && climb == 1 && level < 0 && occupancyBit(word, cell >> 2)) climb = 0;
+            if (lazy && climb == 1 && level >= 0) {
+                uvec2 next = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
+                if ((next.x | next.y) != 0u) {
+                    word = next;
+                    climb = 0;
+                }
+            }
             if (climb <= 0) {
                 if (stepX) face.x += float(stepDir.x) * edge;
                 if (stepY) face.y += float(stepDir.y) * edge;

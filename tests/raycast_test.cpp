@@ -57,6 +57,7 @@ struct TestRender {
     int beamRefinement = -1;
     int beamTileScale = 0;
     int predicatedWalk = -1; // world_traversal.glsl's two forms: the GPUs' (1) and lavapipe's (0)
+    int lazyClimbs = -1;     // the predicated form's lazy climbs; -1: on with it (as GPUs at 4K)
 };
 
 GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, const TestRender& how = {})
@@ -69,6 +70,7 @@ GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Cam
     if (how.beamRefinement >= 0) renderer.setBeamRefinement(how.beamRefinement);
     renderer.setBeamTileScale(how.beamTileScale);
     if (how.predicatedWalk >= 0) renderer.setPredicatedWorldWalk(how.predicatedWalk != 0);
+    renderer.setLazyClimbs(how.lazyClimbs >= 0 ? how.lazyClimbs != 0 : how.predicatedWalk == 1);
     RenderSettings s;
     s.width = w;
     s.height = h;
@@ -105,17 +107,21 @@ TEST_F(GpuTest, DepthMatchesCpuReferenceOnRandomScenes)
             }
             camera.fovDeg = float(30.0 + 60.0 * u(rng));
             std::vector<double> ref = referenceDepth(volume, camera, w, h);
-            // The octree walk in both forms (they must agree bit for bit), then the plain DDA.
+            // The octree walk in both forms (they must agree bit for bit), the predicated form with
+            // lazy climbs, then the plain DDA. Lazy climbs step into a face neighbour where a descent
+            // would round the ray's point into the cell, so on rays exactly along voxel faces they
+            // may take the other of two touching cells: they answer to the reference alone.
             std::vector<float> indexedDepth;
-            for (int mode = 0; mode < 3; ++mode) {
+            for (int mode = 0; mode < 4; ++mode) {
                 TestRender how;
-                how.octree = mode < 2;
-                how.predicatedWalk = mode == 1 ? 1 : 0;
+                how.octree = mode < 3;
+                how.predicatedWalk = mode == 1 || mode == 2 ? 1 : 0;
+                how.lazyClimbs = mode == 2 ? 1 : 0;
                 GpuDepth gpu = renderDepth(context(), volume, camera, w, h, how);
                 size_t bad = depthMismatches(gpu.depth, ref);
                 totalBad += bad;
                 totalPixels += gpu.depth.size();
-                const char* name = mode == 0 ? " indexed walk" : mode == 1 ? " predicated walk" : " plain";
+                const char* name = mode == 0 ? " indexed walk" : mode == 1 ? " predicated walk" : mode == 2 ? " lazy climbs" : " plain";
                 EXPECT_LE(bad, 4u) << "scene " << scene << " camera " << cam << name;
                 if (mode == 0) indexedDepth = gpu.depth;
                 if (mode == 1) {
@@ -162,13 +168,18 @@ TEST_F(GpuTest, DeepPyramidLevelsMatchCpuReference)
             camera.fovDeg = 40.0f;
             std::vector<double> ref = referenceDepth(volume, camera, w, h);
             std::vector<float> indexedDepth;
-            for (int mode = 0; mode < 2; ++mode) {
+            // The indexed walk, the predicated walk with lazy climbs (GPUs, large images; held to the
+            // reference alone, see above) and without (bit for bit the indexed walk's depth).
+            for (int mode = 0; mode < 3; ++mode) {
                 TestRender how;
-                how.predicatedWalk = mode;
+                how.predicatedWalk = mode > 0 ? 1 : 0;
+                how.lazyClimbs = mode == 1 ? 1 : 0;
                 GpuDepth gpu = renderDepth(context(), volume, camera, w, h, how);
                 EXPECT_LE(depthMismatches(gpu.depth, ref), 2u) << "size " << size.x << "x" << size.y << "x" << size.z << " camera " << cam << " mode " << mode;
                 if (mode == 0) indexedDepth = gpu.depth;
-                else EXPECT_EQ(std::memcmp(gpu.depth.data(), indexedDepth.data(), indexedDepth.size() * sizeof(float)), 0) << "camera " << cam;
+                if (mode == 2) {
+                    EXPECT_EQ(std::memcmp(gpu.depth.data(), indexedDepth.data(), indexedDepth.size() * sizeof(float)), 0) << "camera " << cam;
+                }
             }
         }
     }

@@ -18,6 +18,11 @@ namespace {
 
 // Image size from which GPUs run the beam pre-pass (see record()).
 constexpr size_t kBeamMinimumGpuPixels = 500'000;
+// Image size from which GPUs take the world walk's lazy climbs (world_traversal.glsl). Measured on an
+// H100 (thesis world, primary rays): 3840x2160 0.544 against 0.617 ms, 1920x1088 0.247 against
+// 0.267, but with them at every size 1088x720 0.204 against 0.198 and 720x416 0.159 against 0.147,
+// where the frame is a wave or two of workgroups and the climbs' extra loads show.
+constexpr size_t kLazyClimbMinimumGpuPixels = 1'500'000;
 // Entity count up to which GPUs defer mirror rays to a pass of their own (see deferMirrors).
 constexpr uint32_t kDeferMirrorsMaximumEntities = 4096;
 
@@ -129,6 +134,8 @@ void Renderer::setEntitiesFirst(bool first) { entitiesFirst_ = first ? 1 : 0; }
 
 void Renderer::setPredicatedWorldWalk(bool predicated) { predicatedWorldWalk_ = predicated ? 1 : 0; }
 
+void Renderer::setLazyClimbs(bool lazy) { lazyClimbs_ = lazy ? 1 : 0; }
+
 void Renderer::setSingleTraceSite(bool single) { singleTraceSite_ = single ? 1 : 0; }
 
 void Renderer::setDeferredMirrors(bool deferred) { deferredMirrors_ = deferred ? 1 : 0; }
@@ -170,7 +177,9 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     // 2.40 against 2.55), 1,000 the one call site.
     bool singleTraceSite = entities && bounces > 0 && pass == RaycastPass::Whole && (singleTraceSite_ < 0 || singleTraceSite_ != 0);
     bool entitiesFirst = entitiesFirst_ >= 0 ? entitiesFirst_ != 0 : !singleTraceSite;
-    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 | uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20;
+    bool lazyClimbs = predicated && (lazyClimbs_ >= 0 ? lazyClimbs_ != 0 : !onCpuDevice() && size_t(width_) * size_t(height_) >= kLazyClimbMinimumGpuPixels);
+    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 |
+                   uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20 | uint32_t(lazyClimbs) << 22;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
@@ -179,7 +188,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, gpuDevice,
                                                                           1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite ? 1u : 0u,
                                                                           entitiesFirst ? 1u : 0u, pass == RaycastPass::DeferMirrors ? 1u : 0u,
-                                                                          pass == RaycastPass::Mirrors ? 1u : 0u}))});
+                                                                          pass == RaycastPass::Mirrors ? 1u : 0u, lazyClimbs ? 1u : 0u}))});
     return variants_.back().pipeline;
 }
 

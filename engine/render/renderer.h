@@ -68,6 +68,9 @@ public:
     // The world walk's form (world_traversal.glsl): predicated on GPUs, indexed on lavapipe; settable
     // so tests run both on one device.
     void setPredicatedWorldWalk(bool predicated);
+    // Whether the predicated world walk takes its lazy climbs (world_traversal.glsl): on GPUs from
+    // 1.5 M pixels up; settable so tests run them at any size.
+    void setLazyClimbs(bool lazy);
     // Whether frames with entities and mirror bounces trace all rays through one call site
     // (raycast.comp); settable so tests compare both loops.
     void setSingleTraceSite(bool single);
@@ -107,6 +110,7 @@ private:
     int beamTileScale() const;
     int beamTileScaleSetting_ = 0;
     int predicatedWorldWalk_ = -1; // -1: the per-device choice
+    int lazyClimbs_ = -1;          // -1: the per-device and per-size choice
     float sunMapTexel_ = 2.0f;
     int entitiesFirst_ = -1;      // -1: the default
     int singleTraceSite_ = -1;    // -1: the default
