@@ -114,7 +114,6 @@ public:
     // its BVH leaf holds.
     static void solidWorldBounds(glm::ivec3 size, const EntitySolidBounds& solid, glm::vec3 position, glm::quat rotation, glm::vec3& lo,
                                  glm::vec3& hi);
-    const EntitySolidBounds& solidBounds(Handle handle) const { return slots_[handle].solid; }
 
 private:
     static constexpr uint32_t kVoxelUnit = 64; // allocation granularity of the voxel pool, bytes
