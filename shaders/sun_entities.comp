@@ -15,23 +15,32 @@ layout(std430, set = 0, binding = 1) readonly buffer EntityRecords { EntityRecor
 layout(std430, set = 0, binding = 2) readonly buffer BvhEntities { int bvhEntities[]; };
 layout(std430, set = 0, binding = 3) buffer SceneLists { int sceneLists[]; };
 
+// Where a point of the entity's local space lands on the sun grid's plane, in texels:
+// world = R (local - t), local = R^T world + t, with R's rows in localToWorld.
+vec2 sunPlanePoint(int entity, vec3 translation, vec3 local)
+{
+    vec3 p = local - translation;
+    vec3 world = vec3(dot(entities[entity].localToWorld[0].xyz, p), dot(entities[entity].localToWorld[1].xyz, p),
+                      dot(entities[entity].localToWorld[2].xyz, p));
+    return vec2(dot(world, params.sunAxisU.xyz) + params.sunAxisU.w, dot(world, params.sunAxisV.xyz) + params.sunAxisV.w);
+}
+
 void main()
 {
     if (gl_GlobalInvocationID.x >= uint(params.entities.x)) return;
     int entity = bvhEntities[gl_GlobalInvocationID.x];
+    // The bounding sphere of its solid voxels (EntityRecord::bounds); none: it casts no shadow.
+    vec4 sphere = entities[entity].bounds;
+    if (sphere.w < 0.0) return;
     vec3 size = vec3(entities[entity].size.xyz);
     vec3 translation = vec3(entities[entity].worldToLocal[0].w, entities[entity].worldToLocal[1].w, entities[entity].worldToLocal[2].w);
-    vec4 U = params.sunAxisU, V = params.sunAxisV;
     // The box's corners on the sun grid's plane: corner c at corners[c], bit k of c set where it lies at
     // the box's far side on local axis k.
     vec2 corners[8];
     vec2 lo = vec2(1e30), hi = vec2(-1e30);
     for (int corner = 0; corner < 8; ++corner) {
-        // world = R (local - t), local = R^T world + t, with R's rows in localToWorld.
-        vec3 local = vec3((corner & 1) != 0 ? size.x : 0.0, (corner & 2) != 0 ? size.y : 0.0, (corner & 4) != 0 ? size.z : 0.0) - translation;
-        vec3 world = vec3(dot(entities[entity].localToWorld[0].xyz, local), dot(entities[entity].localToWorld[1].xyz, local),
-                          dot(entities[entity].localToWorld[2].xyz, local));
-        corners[corner] = vec2(dot(world, U.xyz) + U.w, dot(world, V.xyz) + V.w);
+        vec3 local = vec3((corner & 1) != 0 ? size.x : 0.0, (corner & 2) != 0 ? size.y : 0.0, (corner & 4) != 0 ? size.z : 0.0);
+        corners[corner] = sunPlanePoint(entity, translation, local);
         lo = min(lo, corners[corner]);
         hi = max(hi, corners[corner]);
     }
@@ -59,15 +68,10 @@ void main()
         normals[k] = n;
         extents[k] = vec2(a - margin * length(n) - reach, b + margin * length(n) + reach);
     }
-    // The bounding sphere of its solid voxels (EntityRecord::bounds) casts a disc: a cell farther from
-    // the disc's centre than its radius is apart too. It bounds the rectangle as well.
-    vec4 sphere = entities[entity].bounds;
-    if (sphere.w < 0.0) return;
-    vec3 sphereLocal = sphere.xyz - translation;
-    vec3 sphereWorld = vec3(dot(entities[entity].localToWorld[0].xyz, sphereLocal), dot(entities[entity].localToWorld[1].xyz, sphereLocal),
-                            dot(entities[entity].localToWorld[2].xyz, sphereLocal));
-    vec2 disc = vec2(dot(sphereWorld, U.xyz) + U.w, dot(sphereWorld, V.xyz) + V.w);
-    float discRadius = sphere.w * length(U.xyz) + margin;
+    // The bounding sphere casts a disc: a cell farther from the disc's centre than its radius is apart
+    // too. It bounds the rectangle as well.
+    vec2 disc = sunPlanePoint(entity, translation, sphere.xyz);
+    float discRadius = sphere.w * length(params.sunAxisU.xyz) + margin;
     lo = max(lo, disc - discRadius);
     hi = min(hi, disc + discRadius);
     ivec2 cells = params.sunMap.zw;

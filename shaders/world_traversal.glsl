@@ -92,7 +92,7 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
     ivec4 wordKey = ivec4(-1); // indexed form: group and level of the word in `word`
     const bool lazy = predicated && LAZY_CLIMBS != 0;
     // Lazy rays that start at the voxels hold their level-0 group's word from the start.
-    uvec2 word = predicated && (level >= 0 || lazy) ? occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(max(level, 0)), level >= 0 ? cell >> 2 : cell >> 4)]
+    uvec2 word = predicated && (level >= 0 || lazy) ? occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(max(level, 0)), voxel >> (4 + 2 * max(level, 0)))]
                                                     : uvec2(0u);
 
     for (;;) {

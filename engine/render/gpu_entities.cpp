@@ -390,13 +390,21 @@ GpuEntityPool::GpuEntityPool(gpu::Context& context, const GpuEntityPoolDesc& des
     counts_ = gpu::Buffer(context, {VkDeviceSize(desc.countCapacity) * sizeof(uint32_t)});
 }
 
-void GpuEntityPool::worldBounds(glm::ivec3 size, glm::vec3 position, glm::quat rotation, glm::vec3& lo, glm::vec3& hi)
+namespace {
+
+// Half extent of the world box of a box with half size `half` turned by r: |R| applied to it.
+glm::vec3 rotatedHalfExtent(const glm::mat3& r, glm::vec3 half)
 {
-    glm::mat3 r = glm::mat3_cast(rotation);
-    glm::vec3 half = glm::vec3(size) * 0.5f;
-    // Extent of a rotated box: |R| applied to the half size.
     glm::vec3 extent(0.0f);
     for (int col = 0; col < 3; ++col) extent += glm::abs(r[col]) * half[col];
+    return extent;
+}
+
+} // namespace
+
+void GpuEntityPool::worldBounds(glm::ivec3 size, glm::vec3 position, glm::quat rotation, glm::vec3& lo, glm::vec3& hi)
+{
+    glm::vec3 extent = rotatedHalfExtent(glm::mat3_cast(rotation), glm::vec3(size) * 0.5f);
     // A hair of slack so float error in the shader's box test never culls a touching ray.
     extent += glm::vec3(1e-3f) + 1e-5f * glm::abs(position);
     lo = position - extent;
@@ -413,10 +421,7 @@ void GpuEntityPool::solidWorldBounds(glm::ivec3 size, const EntitySolidBounds& s
     glm::mat3 r = glm::mat3_cast(rotation);
     // The solid box and the sphere share their centre.
     glm::vec3 centre = r * (solid.centre - glm::vec3(size) * 0.5f) + position;
-    glm::vec3 half = glm::vec3(solid.hi - solid.lo) * 0.5f;
-    glm::vec3 extent(0.0f);
-    for (int col = 0; col < 3; ++col) extent += glm::abs(r[col]) * half[col];
-    extent = glm::min(extent, glm::vec3(solid.radius));
+    glm::vec3 extent = glm::min(rotatedHalfExtent(r, glm::vec3(solid.hi - solid.lo) * 0.5f), glm::vec3(solid.radius));
     extent += glm::vec3(1e-3f) + 1e-5f * (glm::abs(position) + glm::vec3(size));
     lo = centre - extent;
     hi = centre + extent;
