@@ -40,6 +40,11 @@ layout(constant_id = 8) const int kDeferMirrors = 0;
 layout(constant_id = 9) const int kMirrorPass = 0;
 // The predicated world walk's lazy climbs (world_traversal.glsl): GPUs, large images.
 layout(constant_id = 10) const int kLazyClimbs = 0;
+// lavapipe runs eight invocations of consecutive index as one SIMD vector; in rows of the tile those
+// are 8x1 pixels, and a vector lasts as long as its longest walk. 2x4 blocks keep a vector's rays
+// closer together (thesis scene 128^3, 640x360: 10.3 against 11.1 iterations per vector and pixel).
+// A GPU's 32-lane warp covers the same 8x4 pixels either way.
+layout(constant_id = 11) const int kLaneBlocks = 0;
 
 layout(set = 0, binding = 0) uniform utexture3D worldVolume;
 layout(set = 0, binding = 13, r8ui) uniform readonly uimage3D worldStorage; // the same image
@@ -134,7 +139,12 @@ void main()
     // 0.97 against 0.81.) The image is the same either way.
     bool bottomUp = (kFlags & RENDER_FLAG_OCTREE) != 0;
     uvec2 group = uvec2(gl_WorkGroupID.x, bottomUp ? gl_NumWorkGroups.y - 1u - gl_WorkGroupID.y : gl_WorkGroupID.y);
-    ivec2 pixel = ivec2(group * uvec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) + gl_LocalInvocationID.xy);
+    uvec2 local = gl_LocalInvocationID.xy;
+    if (kLaneBlocks != 0) {
+        uint vector = gl_LocalInvocationIndex >> 3, lane = gl_LocalInvocationIndex & 7u;
+        local = uvec2((vector % (RAYCAST_GROUP_X / 2)) * 2u + (lane & 1u), (vector / (RAYCAST_GROUP_X / 2)) * 4u + (lane >> 1));
+    }
+    ivec2 pixel = ivec2(group * uvec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) + local);
     ivec2 imageSize = params.image.xy;
     if (pixel.x >= imageSize.x || pixel.y >= imageSize.y) return;
     uint index = uint(pixel.y * imageSize.x + pixel.x);

@@ -58,6 +58,7 @@ struct TestRender {
     int beamTileScale = 0;
     int predicatedWalk = -1; // world_traversal.glsl's two forms: the GPUs' (1) and lavapipe's (0)
     int lazyClimbs = -1;     // the predicated form's lazy climbs; -1: on with it (as GPUs at 4K)
+    int laneBlocks = -1;     // raycast.comp's mapping of invocations to pixels; -1: the device's
 };
 
 GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, const TestRender& how = {})
@@ -71,6 +72,7 @@ GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Cam
     renderer.setBeamTileScale(how.beamTileScale);
     if (how.predicatedWalk >= 0) renderer.setPredicatedWorldWalk(how.predicatedWalk != 0);
     renderer.setLazyClimbs(how.lazyClimbs >= 0 ? how.lazyClimbs != 0 : how.predicatedWalk == 1);
+    if (how.laneBlocks >= 0) renderer.setLaneBlocks(how.laneBlocks != 0);
     RenderSettings s;
     s.width = w;
     s.height = h;
@@ -107,7 +109,8 @@ TEST_F(GpuTest, DepthMatchesCpuReferenceOnRandomScenes)
             }
             camera.fovDeg = float(30.0 + 60.0 * u(rng));
             std::vector<double> ref = referenceDepth(volume, camera, w, h);
-            // The octree walk in both forms (they must agree bit for bit), the predicated form with
+            // The octree walk in both forms (they must agree bit for bit; the indexed one with the
+            // invocations in 2x4 blocks, the predicated one in rows), the predicated form with
             // lazy climbs, then the plain DDA. Lazy climbs step into a face neighbour where a descent
             // would round the ray's point into the cell, so on rays exactly along voxel faces they
             // may take the other of two touching cells: they answer to the reference alone.
@@ -117,6 +120,7 @@ TEST_F(GpuTest, DepthMatchesCpuReferenceOnRandomScenes)
                 how.octree = mode < 3;
                 how.predicatedWalk = mode == 1 || mode == 2 ? 1 : 0;
                 how.lazyClimbs = mode == 2 ? 1 : 0;
+                how.laneBlocks = mode == 0 ? 1 : 0;
                 GpuDepth gpu = renderDepth(context(), volume, camera, w, h, how);
                 size_t bad = depthMismatches(gpu.depth, ref);
                 totalBad += bad;

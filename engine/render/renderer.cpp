@@ -136,6 +136,8 @@ void Renderer::setPredicatedWorldWalk(bool predicated) { predicatedWorldWalk_ = 
 
 void Renderer::setLazyClimbs(bool lazy) { lazyClimbs_ = lazy ? 1 : 0; }
 
+void Renderer::setLaneBlocks(bool blocks) { laneBlocks_ = blocks ? 1 : 0; }
+
 void Renderer::setSingleTraceSite(bool single) { singleTraceSite_ = single ? 1 : 0; }
 
 void Renderer::setDeferredMirrors(bool deferred) { deferredMirrors_ = deferred ? 1 : 0; }
@@ -178,8 +180,12 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     bool singleTraceSite = entities && bounces > 0 && pass == RaycastPass::Whole && (singleTraceSite_ < 0 || singleTraceSite_ != 0);
     bool entitiesFirst = entitiesFirst_ >= 0 ? entitiesFirst_ != 0 : !singleTraceSite;
     bool lazyClimbs = predicated && (lazyClimbs_ >= 0 ? lazyClimbs_ != 0 : !onCpuDevice() && size_t(width_) * size_t(height_) >= kLazyClimbMinimumGpuPixels);
+    // lavapipe runs a tile's invocations as SIMD vectors of eight (raycast.comp): 2x4 blocks take 7%
+    // off its 640x360 primary frame (thesis scene 128^3, frames of both interleaved: median 30.9
+    // against 33.1 ms on a busy VM).
+    bool laneBlocks = laneBlocks_ >= 0 ? laneBlocks_ != 0 : onCpuDevice();
     uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 |
-                   uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20 | uint32_t(lazyClimbs) << 22;
+                   uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20 | uint32_t(lazyClimbs) << 22 | uint32_t(laneBlocks) << 23;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
@@ -188,7 +194,8 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, gpuDevice,
                                                                           1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite ? 1u : 0u,
                                                                           entitiesFirst ? 1u : 0u, pass == RaycastPass::DeferMirrors ? 1u : 0u,
-                                                                          pass == RaycastPass::Mirrors ? 1u : 0u, lazyClimbs ? 1u : 0u}))});
+                                                                          pass == RaycastPass::Mirrors ? 1u : 0u, lazyClimbs ? 1u : 0u,
+                                                                          laneBlocks ? 1u : 0u}))});
     return variants_.back().pipeline;
 }
 

@@ -71,6 +71,10 @@ public:
     // Whether the predicated world walk takes its lazy climbs (world_traversal.glsl): on GPUs from
     // 1.5 M pixels up; settable so tests run them at any size.
     void setLazyClimbs(bool lazy);
+    // Whether the raycast maps each eight invocations of consecutive index to a 2x4 pixel block
+    // instead of a row of the tile (raycast.comp): lavapipe's SIMD vectors; settable so tests run
+    // both mappings on one device.
+    void setLaneBlocks(bool blocks);
     // Whether frames with entities and mirror bounces trace all rays through one call site
     // (raycast.comp); settable so tests compare both loops.
     void setSingleTraceSite(bool single);
@@ -111,6 +115,7 @@ private:
     int beamTileScaleSetting_ = 0;
     int predicatedWorldWalk_ = -1; // -1: the per-device choice
     int lazyClimbs_ = -1;          // -1: the per-device and per-size choice
+    int laneBlocks_ = -1;          // -1: the per-device choice
     float sunMapTexel_ = 2.0f;
     int entitiesFirst_ = -1;      // -1: the default
     int singleTraceSite_ = -1;    // -1: the default
