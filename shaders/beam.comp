@@ -15,8 +15,9 @@
 // wider than the current ones, and at a set cell of level 0 (4^3 voxels) proves the axis stretch
 // through the cell directly: the cone's points over it lie in the stretch's box grown by the radius,
 // so when no solid cell of the occupancy pyramid overlaps that box the walk goes on. It stops at the
-// first set cell it cannot prove. Every solid point p the tile's rays can reach then has
-// |p - o| >= tau(p) >= the distance it stopped at.
+// first set cell it cannot prove. After it, the tile's invocations may prove further stretches of the
+// axis at once with the same box test (kStretchRounds). Every solid point p the tile's rays can reach
+// then has |p - o| >= tau(p) >= the distance it stopped at.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "voxel_types.h"
@@ -30,6 +31,12 @@ const float kMargin = 0.1; // voxels, for the walk's rounding
 // on a GPU the pass lasts as long as its longest walk and stopping at once measured faster (0),
 // lavapipe pays for the pixel iterations the tighter start saves (16).
 layout(constant_id = 2) const int kRefineCells = 16;
+// Rounds of the parallel proof after the walk: in each, every one of a tile's kSegments invocations
+// tests one stretch of kStretch voxels of the axis beyond the walk's stop, so a GPU proves eight
+// stretches for the latency of one box test (the walk's own proofs are one after another). Per
+// device and size (Renderer's constructor); 0: none.
+layout(constant_id = 3) const int kStretchRounds = 0;
+const float kStretch = 4.0;
 
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
 layout(std140, set = 0, binding = 1) uniform Pyramid { BeamPyramid pyramid; };
@@ -249,6 +256,7 @@ float walkSegment(vec3 o, vec3 d, vec3 invD, float tanTheta, float tFrom, float 
 
 shared uint tileStop[64];
 shared uint tileSteps[64];
+shared uint tileFirstFail[64];
 
 void main()
 {
@@ -310,12 +318,38 @@ void main()
         atomicAdd(tileSteps[slot], steps);
     }
     barrier();
+    // The walk stopped at a level-0 cell near something solid, but the cone is usually much narrower
+    // than the dilation: stretch k of the axis beyond the stop holds no solid point of the cone when
+    // its box grown by the cone's radius at its far end overlaps no solid 4^3 cell. Each invocation
+    // proves one stretch; the tile starts at the first it could not prove.
+    float walkStop = uintBitsToFloat(tileStop[slot]);
+    float refinedStop = walkStop;
+    bool proving = valid && walkStop < kHuge; // the same for the tile's invocations
+    for (int round = 0; round < kStretchRounds; ++round) { // every invocation takes every barrier
+        if (segment == 0u) tileFirstFail[slot] = 0xffffffffu;
+        barrier();
+        uint k = uint(round * kSegments) + segment;
+        if (proving) {
+            float ta = walkStop + kStretch * float(k), tb = ta + kStretch;
+            vec3 a = o + d * ta, b = o + d * tb;
+            float grow = tb * tanTheta + 0.05;
+            if (anySolidCell(min(a, b) - grow, max(a, b) + grow)) atomicMin(tileFirstFail[slot], k);
+        }
+        barrier();
+        uint first = tileFirstFail[slot];
+        if (proving) {
+            refinedStop = walkStop + kStretch * float(min(first, uint((round + 1) * kSegments)));
+            proving = first == 0xffffffffu;
+        }
+        barrier();
+    }
     if (!valid || segment != 0u) return;
     BeamStart result;
     result.steps = tileSteps[slot];
     float stop = uintBitsToFloat(tileStop[slot]);
     // A stop in one stretch is preceded only by proven stretches, so the smallest stop holds.
     // Without one: proven through the grown volume, and beyond while the cone is narrower than a cell.
+    if (stop < kHuge) stop = refinedStop;
     result.t = stop < kHuge ? stop : (!walks || tExit >= farthest ? (walks ? kHuge : proven) : max(tExit, proven));
     result.level = stop < kHuge ? 0 : -1;
     beams[index] = result;

@@ -2,6 +2,7 @@
 // random scenes and cameras (outside and inside the volume, axis-aligned and grazing rays).
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -54,7 +55,7 @@ struct TestRender {
     bool octree = true;
     int leaf = 8;
     bool beam = true;
-    int beamRefinement = -1;
+    std::optional<Renderer::BeamProof> beamProof; // unset: the device's
     int beamTileScale = 0;
     int predicatedWalk = -1; // world_traversal.glsl's two forms: the GPUs' (1) and lavapipe's (0)
     int lazyClimbs = -1;     // the predicated form's lazy climbs; -1: on with it (as GPUs at 4K)
@@ -68,7 +69,7 @@ GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Cam
     Palette palette;
     world.uploadPalette(palette);
     Renderer renderer(context, w, h);
-    if (how.beamRefinement >= 0) renderer.setBeamRefinement(how.beamRefinement);
+    if (how.beamProof) renderer.setBeamProof(*how.beamProof);
     renderer.setBeamTileScale(how.beamTileScale);
     if (how.predicatedWalk >= 0) renderer.setPredicatedWorldWalk(how.predicatedWalk != 0);
     renderer.setLazyClimbs(how.lazyClimbs >= 0 ? how.lazyClimbs != 0 : how.predicatedWalk == 1);
@@ -266,10 +267,12 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
             }
             camera.fovDeg = float(30.0 + 80.0 * u(rng));
             int w = cam == 2 ? 40 : 88, h = cam == 2 ? 30 : 56; // partial tiles at the right and bottom edges
-            // Both beam walks, the GPUs' (stop at the first set cell) and lavapipe's (prove more), and
-            // beam tiles of 1x1 to 3x3 raycast tiles (the GPUs' wider cones at high resolutions).
+            // Both beam walks, the GPUs' (stop at the first set cell, eight invocations per tile) and
+            // lavapipe's (prove more, one invocation), with none to two rounds of parallel stretch
+            // proofs after the walk, and beam tiles of 1x1 to 3x3 raycast tiles (the GPUs' wider
+            // cones at high resolutions).
             TestRender withBeam, withoutBeam;
-            withBeam.beamRefinement = cam % 2 == 0 ? 0 : 16;
+            withBeam.beamProof = Renderer::BeamProof{cam % 2 == 0 ? 0 : 16, (scene + cam) % 3, scene % 2 == 0 ? 8 : 1};
             withBeam.beamTileScale = 1 + (scene + cam) % 3;
             withBeam.predicatedWalk = withoutBeam.predicatedWalk = scene % 2;
             withoutBeam.beam = false;

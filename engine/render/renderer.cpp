@@ -160,13 +160,6 @@ void Renderer::setBeamTileScale(int scale)
     beamTileScaleSetting_ = scale;
 }
 
-uint32_t Renderer::beamSegments() const
-{
-    // The beam pass's time is its longest walk on a GPU, so there several invocations share a tile;
-    // lavapipe pays for the total work instead.
-    return onCpuDevice() ? 1u : 8u;
-}
-
 gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities, RaycastPass pass)
 {
     bool predicated = predicatedWorldWalk_ >= 0 ? predicatedWorldWalk_ != 0 : !onCpuDevice();
@@ -219,7 +212,15 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     size_t tiles = size_t((width + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X) * size_t((height + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y);
     beams_ = gpu::Buffer(context, {tiles * sizeof(gpu::BeamStart)});
     tileCount_ = int(tiles);
-    setBeamRefinement(onCpuDevice() ? 16 : 0);
+    // The beam pass's time is its longest walk on a GPU, so there eight invocations share a tile, the
+    // walk stops at the first set level-0 cell, and where a beam tile spans 2x2 raycast tiles one round
+    // of eight 4-voxel stretches is proven at once after it (H100, 4K primary rays: 0.530 against
+    // 0.542 ms; at 1920x1088, with 1x1 beam tiles, two rounds lost: 0.251 against 0.249). lavapipe
+    // pays for the total work instead: one invocation per tile, proving up to 16 more cells in its walk.
+    if (onCpuDevice())
+        setBeamProof({16, 0, 1});
+    else
+        setBeamProof({0, beamTileScale() >= 2 ? 1 : 0, 8});
 
     beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
     beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
@@ -235,9 +236,12 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     medianSet_.bind(0, color_).bind(1, filtered_);
 }
 
-void Renderer::setBeamRefinement(int cells)
+void Renderer::setBeamProof(const BeamProof& proof)
 {
-    require(cells >= 0, "render: beam refinement must be >= 0");
+    require(proof.refineCells >= 0 && proof.stretchRounds >= 0, "render: beam proof counts must be >= 0");
+    require(proof.segments >= 1 && proof.segments <= 64 && (proof.segments & (proof.segments - 1)) == 0,
+            "render: beam segments must be a power of two in 1..64");
+    beamProof_ = proof;
     for (uint32_t collect : {0u, 1u})
         beam_[collect] = gpu::ComputePipeline(context_, {spirv_beam,
                                                          {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
@@ -247,7 +251,8 @@ void Renderer::setBeamRefinement(int cells)
                                                           VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                                                          0,
                                                          "beam",
-                                                         {collect, beamSegments(), uint32_t(cells)}});
+                                                         {collect, uint32_t(proof.segments), uint32_t(proof.refineCells),
+                                                          uint32_t(proof.stretchRounds)}});
 }
 
 Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* entities)
@@ -411,7 +416,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     timestamps_.write(cmd, 6);
     if (beam) {
         beam_[hasEntities ? 1 : 0].bind(cmd, sets.beamSet.handle());
-        uint32_t tilesPerGroup = 64u / beamSegments();
+        uint32_t tilesPerGroup = 64u / uint32_t(beamProof_.segments);
         vkCmdDispatch(cmd, (uint32_t(beamTilesX * beamTilesY) + tilesPerGroup - 1) / tilesPerGroup, 1, 1);
         gpu::computeBarrier(cmd);
     }

@@ -52,9 +52,16 @@ public:
 
     gpu::Image& colorImage() { return settingsMedian_ ? filtered_ : color_; }
 
-    // Level-0 cells the beam walk may prove beyond the first set one (beam.comp's kRefineCells). A
-    // per-device choice (GPUs 0, lavapipe 16), settable so tests run both on one device.
-    void setBeamRefinement(int cells);
+    // How the beam pass proves where a tile's primary rays may start (beam.comp): the level-0 cells
+    // its walk may prove beyond the first set one, the rounds of parallel stretch proofs after the
+    // walk, and the invocations that share a tile. Per-device and per-size choices (the
+    // constructor's), settable so tests run every combination on one device.
+    struct BeamProof {
+        int refineCells = 0;   // kRefineCells
+        int stretchRounds = 0; // kStretchRounds
+        int segments = 8;      // kSegments: 1, 2, 4, ... 64
+    };
+    void setBeamProof(const BeamProof& proof);
     // Edge of a beam tile in raycast tiles (0: the per-device choice, see beamTileScale), settable so
     // tests run the GPUs' coarser tiles on lavapipe too.
     void setBeamTileScale(int scale);
@@ -110,7 +117,7 @@ private:
     enum class RaycastPass : uint32_t { Whole, DeferMirrors, Mirrors };
     gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities, RaycastPass pass);
     bool deferMirrors(int bounces, uint32_t entityCount) const;
-    uint32_t beamSegments() const; // invocations per tile in the beam pass
+    BeamProof beamProof_;
     int beamTileScale() const;
     int beamTileScaleSetting_ = 0;
     int predicatedWorldWalk_ = -1; // -1: the per-device choice
