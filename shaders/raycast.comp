@@ -45,6 +45,9 @@ layout(constant_id = 10) const int kLazyClimbs = 0;
 // closer together (thesis scene 128^3, 640x360: 10.3 against 11.1 iterations per vector and pixel).
 // A GPU's 32-lane warp covers the same 8x4 pixels either way.
 layout(constant_id = 11) const int kLaneBlocks = 0;
+#if RAYCAST_GROUP_X % 2 != 0 || RAYCAST_GROUP_Y % 4 != 0
+#error "kLaneBlocks tiles the workgroup with 2x4 blocks"
+#endif
 
 layout(set = 0, binding = 0) uniform utexture3D worldVolume;
 layout(set = 0, binding = 13, r8ui) uniform readonly uimage3D worldStorage; // the same image
