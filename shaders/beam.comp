@@ -100,6 +100,15 @@ bool anySolidCell(vec3 lo, vec3 hi)
     return solid;
 }
 
+// Whether the cone may hold a solid point whose axis point lies in [ta, tb]: such points lie within
+// tb tan(theta) of the axis stretch, so in its box grown by that much (and a margin for rounding).
+bool coneStretchMayBeSolid(vec3 o, vec3 d, float tanTheta, float ta, float tb)
+{
+    vec3 a = o + d * ta, b = o + d * tb;
+    float grow = tb * tanTheta + 0.05;
+    return anySolidCell(min(a, b) - grow, max(a, b) + grow);
+}
+
 // Where the cone can first meet the box, kHuge if it cannot: a point p of the box inside the cone
 // lies within |p - o| tan(theta) of the axis, so the axis passes through the box grown by that
 // much, and it enters that grown box no later than at p's projection on it, no further than |p - o|.
@@ -234,9 +243,7 @@ float walkSegment(vec3 o, vec3 d, vec3 invD, float tanTheta, float tFrom, float 
             // The walk goes on where the cone's stretch through this cell, grown by its radius,
             // overlaps no solid cell.
             if (level > 0 || refined >= kRefineCells) return t;
-            vec3 a = o + d * t, b = o + d * tOut;
-            float grow = radius + 0.05;
-            if (anySolidCell(min(a, b) - grow, max(a, b) + grow)) return t;
+            if (coneStretchMayBeSolid(o, d, tanTheta, t, tOut)) return t;
             refined++;
         }
         t = tOut;
@@ -330,10 +337,8 @@ void main()
         barrier();
         uint k = uint(round * kSegments) + segment;
         if (proving) {
-            float ta = walkStop + kStretch * float(k), tb = ta + kStretch;
-            vec3 a = o + d * ta, b = o + d * tb;
-            float grow = tb * tanTheta + 0.05;
-            if (anySolidCell(min(a, b) - grow, max(a, b) + grow)) atomicMin(tileFirstFail[slot], k);
+            float ta = walkStop + kStretch * float(k);
+            if (coneStretchMayBeSolid(o, d, tanTheta, ta, ta + kStretch)) atomicMin(tileFirstFail[slot], k);
         }
         barrier();
         uint first = tileFirstFail[slot];
@@ -346,10 +351,10 @@ void main()
     if (!valid || segment != 0u) return;
     BeamStart result;
     result.steps = tileSteps[slot];
-    float stop = uintBitsToFloat(tileStop[slot]);
-    // A stop in one stretch is preceded only by proven stretches, so the smallest stop holds.
-    // Without one: proven through the grown volume, and beyond while the cone is narrower than a cell.
-    if (stop < kHuge) stop = refinedStop;
+    // A stop in one stretch is preceded only by proven stretches, so the smallest stop (and the
+    // stretches proven beyond it) holds. Without one: proven through the grown volume, and beyond
+    // while the cone is narrower than a cell.
+    float stop = refinedStop;
     result.t = stop < kHuge ? stop : (!walks || tExit >= farthest ? (walks ? kHuge : proven) : max(tExit, proven));
     result.level = stop < kHuge ? 0 : -1;
     beams[index] = result;
