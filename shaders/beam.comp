@@ -37,6 +37,8 @@ layout(constant_id = 2) const int kRefineCells = 16;
 // device and size (Renderer's constructor); 0: none.
 layout(constant_id = 3) const int kStretchRounds = 0;
 const float kStretch = 4.0;
+// Whether the pass fills the tile queue (voxel_types.h) for the raycast and sky passes.
+layout(constant_id = 4) const int kTileQueue = 0;
 
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
 layout(std140, set = 0, binding = 1) uniform Pyramid { BeamPyramid pyramid; };
@@ -47,6 +49,7 @@ layout(std430, set = 0, binding = 5) readonly buffer BvhEntities { int bvhEntiti
 layout(std430, set = 0, binding = 6) writeonly buffer TileEntities { int tileEntities[]; };
 layout(std430, set = 0, binding = 7) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 layout(std430, set = 0, binding = 8) readonly buffer EntityRecords { EntityRecord entities[]; };
+layout(std430, set = 0, binding = 9) buffer TileQueue { uint tileQueue[]; };
 
 #define OCTREE params.octree
 #include "camera_ray.glsl"
@@ -82,7 +85,9 @@ uvec2 groupMask(ivec3 a, ivec3 b)
 bool anySolidCell(vec3 lo, vec3 hi)
 {
     ivec3 cells = (OCTREE.volume.xyz + 3) >> 2;
-    vec3 limit = vec3(OCTREE.volume.xyz) + 1.0;
+    // Clamped before the conversion to integers (the distances may be huge); a box beyond the far
+    // faces clamps past the last cell, so it tests none.
+    vec3 limit = vec3(OCTREE.volume.xyz) + 4.0;
     ivec3 a = max(ivec3(floor(clamp(lo, vec3(-1.0), limit))) >> 2, ivec3(0));
     ivec3 b = min(ivec3(floor(clamp(hi, vec3(-1.0), limit))) >> 2, cells - 1);
     if (any(greaterThan(a, b))) return false;
@@ -128,8 +133,8 @@ float coneEntry(vec3 o, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
 // none of the tile's rays can hit it, so a ray stops at the first one beyond its hit). The BVH walk
 // finds the leaves whose boxes the cone meets; each entity of such a leaf is then tested with its
 // own rotated box, in its local space (the rotation keeps distances, so the same grown-box argument
-// holds there). More than fit: -1, and the rays walk the BVH.
-void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
+// holds there). More than fit: -1, and the rays walk the BVH. Returns the list's count.
+int collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
 {
     int base = int(tileIndex) * TILE_LIST_INTS;
     int found = 0;
@@ -200,6 +205,23 @@ void collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
         tileEntities[base + 1 + TILE_LIST_CAPACITY + i] = floatBitsToInt(keys[i]);
     }
     tileEntities[base] = found;
+    return found;
+}
+
+// Queues the raycast tiles of beam tile `tile` for the trace pass, or for the sky pass where no
+// primary ray of theirs meets anything (one atomic per beam tile).
+void queueRaycastTiles(ivec2 tile, bool sky)
+{
+    ivec2 groups = (params.image.xy + ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) - 1) / ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y);
+    ivec2 first = tile * params.beam.x;
+    ivec2 last = min(first + params.beam.x, groups) - 1;
+    uint slot = atomicAdd(tileQueue[sky ? 3 : 0], uint((last.x - first.x + 1) * (last.y - first.y + 1)));
+    uint back = uint(TILE_QUEUE_FIRST + groups.x * groups.y) - 1u;
+    for (int y = first.y; y <= last.y; ++y)
+        for (int x = first.x; x <= last.x; ++x) {
+            tileQueue[sky ? back - slot : uint(TILE_QUEUE_FIRST) + slot] = uint(x) | (uint(y) << 16);
+            slot++;
+        }
 }
 
 // Walks the axis through the pyramid from tFrom (starting in `voxel`) to tTo. Returns where it had to
@@ -292,7 +314,8 @@ void main()
     float tanTheta = sqrt(max(1.0 - cosTheta * cosTheta, 0.0)) / cosTheta * 1.01 + 1e-6;
 
     vec3 o = params.cameraPosition.xyz;
-    if (valid && kCollectEntities != 0 && segment == 0u) collectTileEntities(index, o, d, tanTheta);
+    int tileEntityCount = 0;
+    if (valid && kCollectEntities != 0 && segment == 0u) tileEntityCount = collectTileEntities(index, o, d, tanTheta);
     ivec3 size = OCTREE.volume.xyz;
     // Up to tLeaf the cone is narrower than a level-0 cell; there the padded cells cover every point
     // near the axis, outside the grown volume too.
@@ -346,7 +369,7 @@ void main()
             refinedStop = walkStop + kStretch * float(min(first, uint((round + 1) * kSegments)));
             proving = first == 0xffffffffu;
         }
-        barrier();
+        if (round + 1 < kStretchRounds) barrier(); // the next round resets tileFirstFail (uniform: a constant bound)
     }
     if (!valid || segment != 0u) return;
     BeamStart result;
@@ -356,6 +379,17 @@ void main()
     // while the cone is narrower than a cell.
     float stop = refinedStop;
     result.t = stop < kHuge ? stop : (!walks || tExit >= farthest ? (walks ? kHuge : proven) : max(tExit, proven));
+    // For the queue, a tile is sky only where nothing solid lies in its cone at all. Beyond what the
+    // walk proved, solid points have their axis points up to `farthest` (|p - o| bounds it), so box
+    // tests of that stretch settle it, in four pieces so that the boxes stay near a diagonal axis
+    // (the start stays as proven: the tile's rays miss either way).
+    bool sky = result.t >= kHuge;
+    if (kTileQueue != 0 && !sky && stop >= kHuge) {
+        float piece = (farthest - result.t) * 0.25;
+        sky = true;
+        for (int k = 0; k < 4 && sky; ++k) sky = !coneStretchMayBeSolid(o, d, tanTheta, result.t + piece * float(k), k == 3 ? farthest : result.t + piece * float(k + 1));
+    }
     result.level = stop < kHuge ? 0 : -1;
     beams[index] = result;
+    if (kTileQueue != 0) queueRaycastTiles(tile, sky && tileEntityCount == 0);
 }

@@ -45,6 +45,10 @@ layout(constant_id = 10) const int kLazyClimbs = 0;
 // closer together (thesis scene 128^3, 640x360: 10.3 against 11.1 iterations per vector and pixel).
 // A GPU's 32-lane warp covers the same 8x4 pixels either way.
 layout(constant_id = 11) const int kLaneBlocks = 0;
+// Frames with a tile queue (voxel_types.h; lavapipe, which runs every branch of a shader under lane
+// masks, so a tile of sky costs it the whole shader): 1, this pass traces the queue's trace tiles;
+// 2, it is the sky pass over the queue's sky tiles, which writes what a miss writes and nothing else.
+layout(constant_id = 12) const int kTileQueue = 0;
 #if RAYCAST_GROUP_X % 2 != 0 || RAYCAST_GROUP_Y % 4 != 0
 #error "kLaneBlocks tiles the workgroup with 2x4 blocks"
 #endif
@@ -67,6 +71,7 @@ layout(std430, set = 0, binding = 12) readonly buffer Beams { BeamStart beams[];
 layout(std430, set = 0, binding = 15) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 layout(std430, set = 0, binding = 16) readonly buffer SunHeights { uint sunHeights[]; };
 layout(std430, set = 0, binding = 17) buffer MirrorRecords { uvec4 mirrorRecords[]; }; // per pixel, voxel_types.h
+layout(std430, set = 0, binding = 18) readonly buffer TileQueue { uint tileQueue[]; };
 
 #define OCTREE params.octree
 #define OCCUPANCY params.occupancy
@@ -142,6 +147,14 @@ void main()
     // 0.97 against 0.81.) The image is the same either way.
     bool bottomUp = (kFlags & RENDER_FLAG_OCTREE) != 0;
     uvec2 group = uvec2(gl_WorkGroupID.x, bottomUp ? gl_NumWorkGroups.y - 1u - gl_WorkGroupID.y : gl_WorkGroupID.y);
+    if (kTileQueue != 0) {
+        // The beam pass queues its tiles about in row order from the top, so the trace pass takes its
+        // queue from the back: bottom-up again. (Sky tiles are queued from the back already.)
+        uvec2 groups = (uvec2(params.image.xy) + uvec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) - 1u) / uvec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y);
+        uint back = kTileQueue == 1 ? gl_NumWorkGroups.x - 1u - gl_WorkGroupID.x : groups.x * groups.y - 1u - gl_WorkGroupID.x;
+        uint entry = tileQueue[TILE_QUEUE_FIRST + back];
+        group = uvec2(entry & 0xffffu, entry >> 16);
+    }
     uvec2 local = gl_LocalInvocationID.xy;
     if (kLaneBlocks != 0) {
         uint vector = gl_LocalInvocationIndex >> 3, lane = gl_LocalInvocationIndex & 7u;
@@ -182,6 +195,14 @@ void main()
         worldStart = max(0.0, b.t - 0.01 - 1e-5 * b.t);
         worldLevel = b.level;
         steps += (b.steps + uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y) - 1u) / uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y);
+    }
+    if (kTileQueue == 2) {
+        // The pixel of a traced ray that meets nothing, bit for bit.
+        imageStore(colorImage, pixel, vec4(pow(clamp(skyColor(d), 0.0, 1.0), vec3(1.0 / 2.2)), 1.0));
+        depth[index] = 1.0 / 0.0;
+        heat[index] = steps;
+        if (kDeferMirrors != 0) mirrorRecords[index].x = 0u;
+        return;
     }
 
     if (kSingleTraceSite != 0) {

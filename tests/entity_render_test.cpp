@@ -122,6 +122,53 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
     EXPECT_GT(entityPixels, 40u); // the entities really are on screen
 }
 
+// An entity above the world, against the sky: the beam pass must not queue its tiles as sky (the
+// tile queue, lavapipe's default), so the frame equals the one traced tile by tile.
+TEST_F(GpuTest, TileQueueKeepsEntitiesInTheSky)
+{
+    VoxelVolume world({32, 32, 32});
+    for (int z = 0; z < 32; ++z)
+        for (int x = 0; x < 32; ++x) world.set({x, 0, z}, 1);
+    GpuWorld gpuWorld(context(), {world.size(), 8, false});
+    gpuWorld.upload(world);
+    gpuWorld.uploadPalette(Palette{});
+    GpuEntityPool pool(context(), {1u << 16, 1u << 12, 8, 8});
+    VoxelVolume box = makeBoxVolume({6, 6, 6}, 3);
+    // One inside the world's volume, one above it.
+    std::vector<CpuEntity> cpu = {{&box, glm::dvec3(16, 24, 16), glm::dquat(glm::dvec3(0.3, 0.5, 0.1))},
+                                  {&box, glm::dvec3(16, 48, 16), glm::dquat(glm::dvec3(0.2, 0.1, 0.7))}};
+    for (const CpuEntity& e : cpu) pool.setTransform(pool.add(box), glm::vec3(e.position), glm::quat(e.rotation));
+    pool.commit();
+    Camera camera;
+    camera.position = glm::vec3(16, 30, -40);
+    camera.lookAt = glm::vec3(16, 36, 16);
+    camera.fovDeg = 70.0f;
+    const int w = 96, h = 72;
+    RenderSettings s;
+    s.width = w;
+    s.height = h;
+    Renderer grid(context(), w, h), queued(context(), w, h);
+    grid.setTileQueue(false);
+    queued.setTileQueue(true);
+    grid.render(gpuWorld, &pool, camera, s);
+    queued.render(gpuWorld, &pool, camera, s);
+    EXPECT_EQ(grid.readColor(), queued.readColor());
+    std::vector<float> depth = queued.readDepth();
+    EXPECT_EQ(grid.readDepth(), depth);
+    EXPECT_LE(test::depthMismatches(depth, referenceDepth(world, cpu, camera, w, h), 2e-3, 2e-4), 4u);
+    glm::uvec2 counts = queued.readTileQueueCounts();
+    EXPECT_GT(counts.y, 0u); // some tiles see only sky
+    CameraBasis basis = cameraBasis(camera);
+    size_t aboveWorld = 0; // pixels of the entity above the world's volume
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            int hitEntity = -1;
+            traceSceneCpu(world, cpu, glm::dvec3(camera.position), pixelRay(basis, x, y, w, h), &hitEntity);
+            aboveWorld += hitEntity == 1;
+        }
+    EXPECT_GT(aboveWorld, 40u);
+}
+
 TEST_F(GpuTest, EntityPoolChurnKeepsRendering)
 {
     std::mt19937 rng(3);

@@ -295,6 +295,107 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
     EXPECT_LT(stepsWith, stepsWithout); // the heat map counts the beam's steps too
 }
 
+// The tile queue (lavapipe's default) sends the tiles the beam pass proved to see only sky to the sky
+// pass instead of the raycast: the image and depth must be the same bit for bit, for beam tiles of 1x1
+// to 3x3 raycast tiles, images with partial tiles, shadows and mirror rays.
+TEST_F(GpuTest, TileQueueRendersTheSameFrame)
+{
+    std::mt19937 rng(777);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    Palette palette;
+    palette.materials[2].reflect = 0.6f;
+    uint32_t skyTiles = 0, tracedTiles = 0;
+    const int w = 101, h = 67;
+    for (int scale = 1; scale <= 3; ++scale) {
+        Renderer grid(context(), w, h), queued(context(), w, h);
+        grid.setTileQueue(false);
+        queued.setTileQueue(true);
+        grid.setBeamTileScale(scale);
+        queued.setBeamTileScale(scale);
+        for (int scene = 0; scene < 2; ++scene) {
+            glm::ivec3 size(40 + scene * 11 + scale * 3, 30 + scene * 7, 46 - scene * 5);
+            VoxelVolume volume = randomScene(rng, size);
+            GpuWorld world(context(), {volume.size(), 8, false});
+            world.upload(volume);
+            world.uploadPalette(palette);
+            for (int cam = 0; cam < 4; ++cam) {
+                Camera camera;
+                glm::vec3 centre = glm::vec3(size) * 0.5f;
+                camera.position = centre + glm::normalize(glm::vec3(u(rng) - 0.5, u(rng) * 0.5, u(rng) - 0.5)) * float(size.x) * 1.5f;
+                camera.lookAt = centre;
+                if (cam == 1) camera.lookAt = camera.position + glm::vec3(u(rng) - 0.5, 0.4f, u(rng) - 0.5); // mostly sky
+                if (cam == 2) camera.lookAt = camera.position + (camera.position - centre); // away: all sky
+                if (cam == 3) { // inside
+                    camera.position = glm::vec3(u(rng) * size.x, u(rng) * size.y, u(rng) * size.z);
+                    camera.lookAt = camera.position + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+                }
+                camera.fovDeg = float(40.0 + 50.0 * u(rng));
+                RenderSettings s;
+                s.width = w;
+                s.height = h;
+                s.shadows = cam % 2 == 0;
+                s.reflections = cam == 0 ? 2 : 0;
+                grid.render(world, camera, s);
+                queued.render(world, camera, s);
+                std::string where = "scene " + std::to_string(scene) + " scale " + std::to_string(scale) + " camera " + std::to_string(cam);
+                EXPECT_EQ(grid.readColor(), queued.readColor()) << where;
+                std::vector<float> gridDepth = grid.readDepth(), queuedDepth = queued.readDepth();
+                EXPECT_EQ(std::memcmp(gridDepth.data(), queuedDepth.data(), gridDepth.size() * sizeof(float)), 0) << where;
+                // A sky tile's heat is the beam pass's share alone; traced ones do what the grid does.
+                // (Where the beam pass proved a tile empty only for the queue, its rays walk on from
+                // its start without it.)
+                std::vector<uint32_t> gridHeat = grid.readHeat(), queuedHeat = queued.readHeat();
+                size_t heatBad = 0;
+                for (size_t i = 0; i < gridHeat.size(); ++i)
+                    heatBad += std::isfinite(gridDepth[i]) ? queuedHeat[i] != gridHeat[i] : queuedHeat[i] > gridHeat[i];
+                EXPECT_EQ(heatBad, 0u) << where;
+                glm::uvec2 counts = queued.readTileQueueCounts();
+                EXPECT_EQ(counts.x + counts.y, uint32_t(((w + 7) / 8) * ((h + 7) / 8))) << where;
+                EXPECT_EQ(grid.readTileQueueCounts(), glm::uvec2(0u));
+                if (cam == 2) {
+                    EXPECT_EQ(counts.x, 0u) << where; // nothing of the volume in view
+                }
+                tracedTiles += counts.x;
+                skyTiles += counts.y;
+            }
+        }
+    }
+    EXPECT_GT(tracedTiles, 0u);
+    EXPECT_GT(skyTiles, tracedTiles / 4); // the sky pass really ran
+}
+
+// A renderer outlives the worlds it draws (a game loading level after level): each new world, often at
+// the address of the one destroyed before it, gets its own descriptor sets and derived structures
+// (more worlds than the renderer keeps sets for, so old ones are dropped on the way).
+TEST_F(GpuTest, RendererFollowsWorldsMadeAfterOthersAreGone)
+{
+    const int w = 40, h = 30;
+    Renderer renderer(context(), w, h);
+    for (int level = 0; level < 12; ++level) {
+        VoxelVolume volume({24 + level, 20, 24});
+        for (int z = 6; z < 14 + level % 5; ++z)
+            for (int y = 2; y < 9 + level % 4; ++y)
+                for (int x = 4 + level; x < 12 + level; ++x) volume.set({x, y, z}, MaterialId(1 + level % 3));
+        GpuWorld world(context(), {volume.size(), 8, level % 2 == 1});
+        world.upload(volume);
+        world.uploadPalette(Palette{});
+        Camera camera;
+        camera.position = glm::vec3(volume.size()) * glm::vec3(0.5f, 1.4f, -0.6f);
+        camera.lookAt = glm::vec3(8 + level, 5, 10);
+        RenderSettings s;
+        s.width = w;
+        s.height = h;
+        s.shadows = true;
+        renderer.render(world, camera, s);
+        if (level % 2 == 1) { // the other image of a double-buffered world: a set of its own
+            world.swap();
+            renderer.render(world, camera, s);
+        }
+        std::vector<float> depth = renderer.readDepth();
+        EXPECT_LE(depthMismatches(depth, referenceDepth(volume, camera, w, h)), 1u) << "level " << level;
+    }
+}
+
 // The occupancy and beam pyramids are rebuilt only when the voxels changed: a renderer that keeps
 // rendering one world must see every edit, GPU edits and uploads alike, on its next frame.
 TEST_F(GpuTest, EditsBetweenFramesShowOnTheNextFrame)

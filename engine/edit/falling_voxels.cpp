@@ -127,7 +127,7 @@ void FallingVoxels::recordTick(VkCommandBuffer cmd)
     vkCmdDispatch(cmd, (words + FALLING_COMPACT_GROUP - 1) / FALLING_COMPACT_GROUP, 1, 1);
     gpu::computeBarrier(cmd);
     vkCmdFillBuffer(cmd, pending_.handle(), 0, VK_WHOLE_SIZE, 0u);
-    edit_gpu::indirectBarrier(cmd);
+    gpu::indirectBarrier(cmd);
 
     Push push{{fallingWords[0], fallingWords[1]}, glm::ivec4(grid_, 0), glm::uvec4(tick_, 0u, 0u, 0u)};
     tickPipeline_.bind(cmd, tickSets_[size_t(parity)].handle());

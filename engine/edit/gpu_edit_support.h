@@ -1,6 +1,6 @@
 // Small pieces the editing service's GPU passes share: the octree description as a uniform buffer,
-// barriers the generic computeBarrier does not cover (indirect dispatch, host readback), growable
-// host-visible buffers, and the device features the edit shaders rely on.
+// a barrier for host readback, growable host-visible buffers, and the device features the edit
+// shaders rely on.
 #pragma once
 #include "gpu/resources.h"
 #include "render/gpu_world.h"
@@ -10,8 +10,6 @@ namespace voxel::edit_gpu {
 // A uniform buffer holding world.octreeInfo().
 gpu::Buffer makeOctreeInfoBuffer(gpu::Context& context, const GpuWorld& world);
 
-// Compute/transfer writes -> compute reads and indirect dispatch arguments.
-void indirectBarrier(VkCommandBuffer cmd);
 // Compute/transfer writes -> host reads of mapped buffers after the fence.
 void hostReadBarrier(VkCommandBuffer cmd);
 

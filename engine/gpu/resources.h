@@ -178,5 +178,7 @@ private:
 // A full compute->compute/transfer memory barrier: the passes here are few and large, so precise
 // per-resource barriers buy nothing measurable.
 void computeBarrier(VkCommandBuffer cmd);
+// Compute/transfer writes -> compute reads and indirect dispatch arguments.
+void indirectBarrier(VkCommandBuffer cmd);
 
 } // namespace voxel::gpu

@@ -12,6 +12,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "core/range_allocator.h"
+#include "core/serial.h"
 #include "gpu/resources.h"
 #include "voxel/count_octree.h"
 #include "voxel/volume.h"
@@ -104,6 +105,8 @@ public:
     const gpu::Buffer& bvhEntities() const { return bvhEntities_; }
     const gpu::Buffer& voxels() const { return voxels_; }
     const gpu::Buffer& counts() const { return counts_; }
+    // What renderers key their per-pool sets by (core/serial.h).
+    uint64_t serial() const { return serial_; }
 
     uint32_t usedVoxelBytes() const { return voxelAllocator_.usedUnits() * kVoxelUnit; }
 
@@ -117,6 +120,7 @@ public:
 
 private:
     static constexpr uint32_t kVoxelUnit = 64; // allocation granularity of the voxel pool, bytes
+    uint64_t serial_ = nextSerial();
 
     struct Slot {
         bool used = false;

@@ -5,6 +5,7 @@
 #include <array>
 #include <memory>
 
+#include "core/serial.h"
 #include "gpu/resources.h"
 #include "voxel/count_octree.h"
 #include "voxel/occupancy_pyramid.h"
@@ -70,9 +71,12 @@ public:
     size_t deviceBytes() const;
 
     gpu::Context& context() { return context_; }
+    // What renderers key their per-world sets by (core/serial.h).
+    uint64_t serial() const { return serial_; }
 
 private:
     gpu::Context& context_;
+    uint64_t serial_ = nextSerial();
     CountOctreeLayout layout_;
     std::array<gpu::Image, 2> volumes_;
     int currentIndex_ = 0;

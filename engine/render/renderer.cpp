@@ -34,7 +34,8 @@ gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            0,
                            "raycast",
                            std::move(specialization)};
@@ -158,9 +159,21 @@ void Renderer::setBeamTileScale(int scale)
 {
     require(scale >= 0 && scale <= 16, "render: beam tile scale must be 0..16");
     beamTileScaleSetting_ = scale;
+    if (!beamProofSet_) buildBeamPipelines(defaultBeamProof()); // the GPUs' stretch round follows the scale
 }
 
-gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities, RaycastPass pass)
+Renderer::BeamProof Renderer::defaultBeamProof() const
+{
+    // The beam pass's time is its longest walk on a GPU, so there eight invocations share a tile, the
+    // walk stops at the first set level-0 cell, and where a beam tile spans 2x2 raycast tiles one round
+    // of eight 4-voxel stretches is proven at once after it (H100, 4K primary rays: 0.530 against
+    // 0.542 ms; at 1920x1088, with 1x1 beam tiles, two rounds lost: 0.251 against 0.249). lavapipe
+    // pays for the total work instead: one invocation per tile, proving up to 16 more cells in its walk.
+    if (onCpuDevice()) return {16, 0, 1};
+    return {0, beamTileScale() >= 2 ? 1 : 0, 8};
+}
+
+gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities, RaycastPass pass, TileSource tiles)
 {
     bool predicated = predicatedWorldWalk_ >= 0 ? predicatedWorldWalk_ != 0 : !onCpuDevice();
     // Frames with entities and mirror bounces trace every ray through one traceScene call (raycast.comp).
@@ -178,7 +191,8 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     // against 33.1 ms on a busy VM).
     bool laneBlocks = laneBlocks_ >= 0 ? laneBlocks_ != 0 : onCpuDevice();
     uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 |
-                   uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20 | uint32_t(lazyClimbs) << 22 | uint32_t(laneBlocks) << 23;
+                   uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20 | uint32_t(lazyClimbs) << 22 | uint32_t(laneBlocks) << 23 |
+                   uint32_t(tiles) << 24;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
@@ -188,7 +202,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
                                                                           1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite ? 1u : 0u,
                                                                           entitiesFirst ? 1u : 0u, pass == RaycastPass::DeferMirrors ? 1u : 0u,
                                                                           pass == RaycastPass::Mirrors ? 1u : 0u, lazyClimbs ? 1u : 0u,
-                                                                          laneBlocks ? 1u : 0u}))});
+                                                                          laneBlocks ? 1u : 0u, uint32_t(tiles)}))});
     return variants_.back().pipeline;
 }
 
@@ -212,15 +226,11 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     size_t tiles = size_t((width + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X) * size_t((height + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y);
     beams_ = gpu::Buffer(context, {tiles * sizeof(gpu::BeamStart)});
     tileCount_ = int(tiles);
-    // The beam pass's time is its longest walk on a GPU, so there eight invocations share a tile, the
-    // walk stops at the first set level-0 cell, and where a beam tile spans 2x2 raycast tiles one round
-    // of eight 4-voxel stretches is proven at once after it (H100, 4K primary rays: 0.530 against
-    // 0.542 ms; at 1920x1088, with 1x1 beam tiles, two rounds lost: 0.251 against 0.249). lavapipe
-    // pays for the total work instead: one invocation per tile, proving up to 16 more cells in its walk.
-    if (onCpuDevice())
-        setBeamProof({16, 0, 1});
-    else
-        setBeamProof({0, beamTileScale() >= 2 ? 1 : 0, 8});
+    tileQueueBuffer_ = gpu::Buffer(context, {(TILE_QUEUE_FIRST + tiles) * sizeof(uint32_t),
+                                             VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                                 VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                             gpu::MemoryUsage::DeviceLocal, "tile queue"});
+    buildBeamPipelines(defaultBeamProof());
 
     beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
     beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
@@ -236,11 +246,23 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     medianSet_.bind(0, color_).bind(1, filtered_);
 }
 
+void Renderer::setTileQueue(bool queue)
+{
+    tileQueue_ = queue ? 1 : 0;
+    buildBeamPipelines(beamProof_); // the beam pass fills the queue or not
+}
+
 void Renderer::setBeamProof(const BeamProof& proof)
 {
     require(proof.refineCells >= 0 && proof.stretchRounds >= 0, "render: beam proof counts must be >= 0");
     require(proof.segments >= 1 && proof.segments <= 64 && (proof.segments & (proof.segments - 1)) == 0,
             "render: beam segments must be a power of two in 1..64");
+    beamProofSet_ = true;
+    buildBeamPipelines(proof);
+}
+
+void Renderer::buildBeamPipelines(const BeamProof& proof)
+{
     beamProof_ = proof;
     for (uint32_t collect : {0u, 1u})
         beam_[collect] = gpu::ComputePipeline(context_, {spirv_beam,
@@ -248,23 +270,31 @@ void Renderer::setBeamProof(const BeamProof& proof)
                                                           VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                                                           VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                                                           VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                                                          0,
                                                          "beam",
                                                          {collect, uint32_t(proof.segments), uint32_t(proof.refineCells),
-                                                          uint32_t(proof.stretchRounds)}});
+                                                          uint32_t(proof.stretchRounds), tileQueueOn() ? 1u : 0u}});
 }
 
 Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* entities)
 {
     const gpu::Image* volume = &world.current();
-    const gpu::Buffer* counts = &world.octreeCounts();
+    uint64_t entitySerial = entities ? entities->serial() : 0;
     for (auto& bound : sets_)
-        if (bound.volume == volume && bound.counts == counts && bound.entities == entities) return bound;
+        if (bound.world == world.serial() && bound.volume == volume && bound.entities == entitySerial) {
+            bound.lastUsed = ++setUses_;
+            return bound;
+        }
+    // Sets of worlds and pools that are gone are never asked for again: past a few, the least recently
+    // used goes. (None is in flight: a frame is recorded after the previous one finished, see record().)
+    if (sets_.size() >= kMaxBoundSets)
+        sets_.erase(std::min_element(sets_.begin(), sets_.end(), [](const BoundSet& a, const BoundSet& b) { return a.lastUsed < b.lastUsed; }));
     BoundSet bound;
+    bound.lastUsed = ++setUses_;
+    bound.world = world.serial();
     bound.volume = volume;
-    bound.counts = counts;
-    bound.entities = entities;
+    bound.entities = entitySerial;
     bound.set = gpu::DescriptorSet(context_, raycast_);
     bound.set.bind(0, world.current()).bind(1, world.octreeCounts()).bind(2, params_).bind(3, world.palette())
         .bind(4, color_).bind(5, depth_).bind(6, heat_).bind(12, beams_)
@@ -275,6 +305,7 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
     else
         for (uint32_t b = 7; b <= 11; ++b) bound.set.bind(b, noEntities_);
     bound.set.bind(17, mirrorRecords_.handle() != VK_NULL_HANDLE ? mirrorRecords_ : noEntities_);
+    bound.set.bind(18, tileQueueBuffer_);
 
     // Scratch of the rebuilds (the beam pyramid's occupancy rows, then the sun map's full cells): each
     // build writes and reads it within the frame's rebuild passes, so one buffer serves both.
@@ -309,7 +340,7 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
 
     bound.beamSet = gpu::DescriptorSet(context_, beam_[0]);
     bound.beamSet.bind(0, params_).bind(1, bound.pyramidInfo).bind(2, bound.pyramidBits).bind(3, beams_).bind(6, bound.sceneLists)
-        .bind(7, world.occupancyWords());
+        .bind(7, world.occupancyWords()).bind(9, tileQueueBuffer_);
     if (entities)
         bound.beamSet.bind(4, entities->bvhNodes()).bind(5, entities->bvhEntities()).bind(8, entities->records());
     else
@@ -321,7 +352,7 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
 size_t Renderer::worldStructureBytes(const GpuWorld& world) const
 {
     for (const auto& bound : sets_)
-        if (bound.counts == &world.octreeCounts())
+        if (bound.world == world.serial())
             return size_t(bound.pyramidBits.size() + bound.buildScratch.size() + bound.sunHeights.size());
     return 0;
 }
@@ -414,11 +445,25 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         gpu::computeBarrier(cmd);
     }
     timestamps_.write(cmd, 6);
+    bool queued = beam && tileQueueOn();
+    lastQueued_ = queued;
+    if (queued) {
+        // Empty queues: dispatches of zero tiles, one workgroup high and deep. The previous frame's
+        // passes read the queue, so the reset waits for them.
+        const uint32_t header[TILE_QUEUE_FIRST] = {0u, 1u, 1u, 0u, 1u, 1u, 0u, 0u};
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
+                             nullptr, 0, nullptr, 0, nullptr);
+        vkCmdUpdateBuffer(cmd, tileQueueBuffer_.handle(), 0, sizeof(header), header);
+        gpu::computeBarrier(cmd);
+    }
     if (beam) {
         beam_[hasEntities ? 1 : 0].bind(cmd, sets.beamSet.handle());
         uint32_t tilesPerGroup = 64u / uint32_t(beamProof_.segments);
         vkCmdDispatch(cmd, (uint32_t(beamTilesX * beamTilesY) + tilesPerGroup - 1) / tilesPerGroup, 1, 1);
-        gpu::computeBarrier(cmd);
+        if (queued)
+            gpu::indirectBarrier(cmd);
+        else
+            gpu::computeBarrier(cmd);
     }
     timestamps_.write(cmd, 3);
     lastBeamRan_ = beam;
@@ -428,15 +473,22 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         mirrorRecords_ = gpu::Buffer(context_, {size_t(width_) * size_t(height_) * 4 * sizeof(uint32_t)});
         for (auto& bound : sets_) bound.set.bind(17, mirrorRecords_);
     }
-    lastVariant_ = &raycastVariant(flags, params.image.w, hasEntities, deferred ? RaycastPass::DeferMirrors : RaycastPass::Whole);
+    RaycastPass mainPass = deferred ? RaycastPass::DeferMirrors : RaycastPass::Whole;
+    lastVariant_ = &raycastVariant(flags, params.image.w, hasEntities, mainPass, queued ? TileSource::QueuedTrace : TileSource::Grid);
     lastVariant_->bind(cmd, sets.set.handle());
     uint32_t groupsX = uint32_t((width_ + RAYCAST_GROUP_X - 1) / RAYCAST_GROUP_X), groupsY = uint32_t((height_ + RAYCAST_GROUP_Y - 1) / RAYCAST_GROUP_Y);
-    vkCmdDispatch(cmd, groupsX, groupsY, 1);
+    if (queued) {
+        vkCmdDispatchIndirect(cmd, tileQueueBuffer_.handle(), 0);
+        raycastVariant(flags, params.image.w, hasEntities, mainPass, TileSource::QueuedSky).bind(cmd, sets.set.handle());
+        vkCmdDispatchIndirect(cmd, tileQueueBuffer_.handle(), 3 * sizeof(uint32_t));
+    } else {
+        vkCmdDispatch(cmd, groupsX, groupsY, 1);
+    }
     timestamps_.write(cmd, 5);
     lastDeferred_ = deferred;
     if (deferred) {
         gpu::computeBarrier(cmd);
-        raycastVariant(flags, params.image.w, hasEntities, RaycastPass::Mirrors).bind(cmd, sets.set.handle());
+        raycastVariant(flags, params.image.w, hasEntities, RaycastPass::Mirrors, TileSource::Grid).bind(cmd, sets.set.handle());
         vkCmdDispatch(cmd, groupsX, groupsY, 1);
     }
     timestamps_.write(cmd, 1);
@@ -482,6 +534,14 @@ std::vector<uint8_t> Renderer::readColor()
 
 std::vector<float> Renderer::readDepth() { return depth_.downloadAll<float>(); }
 std::vector<uint32_t> Renderer::readHeat() { return heat_.downloadAll<uint32_t>(); }
+
+glm::uvec2 Renderer::readTileQueueCounts() const
+{
+    if (!lastQueued_) return glm::uvec2(0u);
+    uint32_t header[TILE_QUEUE_FIRST];
+    tileQueueBuffer_.download(header, sizeof(header));
+    return {header[0], header[3]};
+}
 
 std::vector<uint8_t> heatmapImage(const std::vector<uint32_t>& heat, uint32_t scale)
 {

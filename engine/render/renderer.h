@@ -1,6 +1,7 @@
 // The frame's compute passes: raycast (primary, shadow and mirror rays, depth, heat), optional
 // median filter, readbacks. Owns the per-resolution images; the world is passed in.
 #pragma once
+#include <deque>
 #include <vector>
 
 #include "gpu/resources.h"
@@ -54,8 +55,8 @@ public:
 
     // How the beam pass proves where a tile's primary rays may start (beam.comp): the level-0 cells
     // its walk may prove beyond the first set one, the rounds of parallel stretch proofs after the
-    // walk, and the invocations that share a tile. Per-device and per-size choices (the
-    // constructor's), settable so tests run every combination on one device.
+    // walk, and the invocations that share a tile. Per-device and per-scale choices (defaultBeamProof),
+    // settable so tests run every combination on one device.
     struct BeamProof {
         int refineCells = 0;   // kRefineCells
         int stretchRounds = 0; // kStretchRounds
@@ -89,6 +90,14 @@ public:
     // rays (raycast.comp); by default GPUs do for frames with entities (see deferMirrors), settable so
     // tests compare both on one device.
     void setDeferredMirrors(bool deferred);
+    // Whether frames with the beam pass take their raycast tiles from a queue the beam pass fills
+    // (voxel_types.h): tiles whose cone it proved empty skip the raycast shader for a sky pass. On by
+    // default on lavapipe, whose masked branches make a tile of sky cost the whole shader; settable so
+    // tests compare both on one device.
+    void setTileQueue(bool queue);
+    // The last frame's queue: how many raycast tiles it traced and how many it filled as sky; {0, 0}
+    // for a frame without one. (Reads the GPU's queue back.)
+    glm::uvec2 readTileQueueCounts() const;
 
     // Device bytes of what the renderer derives from a world it has drawn (beam pyramid, sun height
     // map, their build scratch); per-image buffers and entity lists not included.
@@ -115,9 +124,15 @@ private:
     };
     // A frame's raycast in one pass, or the main pass that defers mirror rays and the mirror pass.
     enum class RaycastPass : uint32_t { Whole, DeferMirrors, Mirrors };
-    gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities, RaycastPass pass);
+    // Where a pass takes its tiles: the whole grid, or the tile queue's trace or sky tiles (kTileQueue).
+    enum class TileSource : uint32_t { Grid, QueuedTrace, QueuedSky };
+    gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities, RaycastPass pass, TileSource tiles);
+    bool tileQueueOn() const { return tileQueue_ >= 0 ? tileQueue_ != 0 : onCpuDevice(); }
     bool deferMirrors(int bounces, uint32_t entityCount) const;
     BeamProof beamProof_;
+    bool beamProofSet_ = false; // by setBeamProof; otherwise the per-device and per-scale default
+    BeamProof defaultBeamProof() const;
+    void buildBeamPipelines(const BeamProof& proof);
     int beamTileScale() const;
     int beamTileScaleSetting_ = 0;
     int predicatedWorldWalk_ = -1; // -1: the per-device choice
@@ -127,18 +142,22 @@ private:
     int entitiesFirst_ = -1;      // -1: the default
     int singleTraceSite_ = -1;    // -1: the default
     int deferredMirrors_ = -1;    // -1: the per-device choice
+    int tileQueue_ = -1;          // -1: the per-device choice
+    gpu::Buffer tileQueueBuffer_; // the tile queue (voxel_types.h), sized for every raycast tile
     gpu::Buffer mirrorRecords_;   // a MirrorRecord per pixel, allocated by the first frame deferring mirrors
     // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
     bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
-    std::vector<RaycastVariant> variants_;
+    std::deque<RaycastVariant> variants_; // a deque: lastVariant_ points into it while variants are added
     gpu::ComputePipeline raycast_, median_, beamOccupancy_, beamDilation_, sunFull_, sunHeights_, sunEntities_;
     gpu::ComputePipeline beam_[2]; // without, with the per-tile entity lists
     gpu::DescriptorSet medianSet_;
-    // Descriptor sets per (world, volume image) pair, rebuilt when the world or its current image changes.
+    // Descriptor sets per (world, current volume image, entity pool), keyed by the world's and the
+    // pool's serials (an object made after one is destroyed may take its address).
     struct BoundSet {
-        const gpu::Image* volume = nullptr;
-        const gpu::Buffer* counts = nullptr;
-        const GpuEntityPool* entities = nullptr;
+        uint64_t world = 0;
+        const gpu::Image* volume = nullptr; // which of the world's two images is current
+        uint64_t entities = 0;              // 0: no pool
+        uint64_t lastUsed = 0;              // setUses_ when a frame last took it
         gpu::DescriptorSet set, beamSet, pyramidSet;
         // The beam pass's dilated bit pyramid of this world (BeamPyramid in voxel_types.h).
         gpu::BeamPyramid pyramid{};
@@ -157,12 +176,15 @@ private:
         glm::vec3 sunDirection{0.0f}; // (a new texel edge drops the sets, see setSunMapTexel)
     };
     std::vector<BoundSet> sets_;
+    static constexpr size_t kMaxBoundSets = 8; // two per world (its current image alternates) and pool
+    uint64_t setUses_ = 0;
     gpu::TimestampQueries timestamps_;
     bool settingsMedian_ = false;
     const gpu::ComputePipeline* lastVariant_ = nullptr;
     bool lastBeamRan_ = false;
     bool lastRebuilt_ = false;
     bool lastDeferred_ = false;
+    bool lastQueued_ = false;
 };
 
 // Host-side heat map colouring: iterations scaled by `scale` (0: by the image's maximum) through a

@@ -53,6 +53,13 @@
 #define TILE_LIST_INTS 64
 #define SUN_LIST_CAPACITY 15
 #define SUN_LIST_INTS 16
+/* Tile queue (Renderer::setTileQueue): the beam pass sorts the frame's raycast tiles into those whose
+ * primary rays may meet something, which the raycast pass traces, and those it proved see only sky,
+ * which the sky pass fills, both dispatched from the queue. uint 0-2: the trace pass's
+ * VkDispatchIndirectCommand (x: its tile count), 3-5: the sky pass's, 6-7 unused; from
+ * TILE_QUEUE_FIRST one uint per raycast tile (x | y << 16 in workgroups): trace tiles from the front,
+ * sky tiles from the back. */
+#define TILE_QUEUE_FIRST 8
 /* Mirror records (raycast.comp's deferred mirror rays): one uvec4 per pixel, x = hit entity + 2
  * (1: the world; 0: no mirror ray follows), y = the empty cell before the hit, x and y as 16-bit
  * two's complement (x low), z = its z (16 bits) | material << 16 | lit << 24 | face normal code << 25
