@@ -296,8 +296,9 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
 }
 
 // The tile queue (lavapipe's default) sends the tiles the beam pass proved to see only sky to the sky
-// pass instead of the raycast: the image and depth must be the same bit for bit, for beam tiles of 1x1
-// to 3x3 raycast tiles, images with partial tiles, shadows and mirror rays.
+// pass instead of the raycast, and without the queue (GPUs) such tiles exit early: the image and depth
+// must be those of the frame traced without the beam pass, bit for bit, for beam tiles of 1x1 to 3x3
+// raycast tiles, images with partial tiles, shadows and mirror rays.
 TEST_F(GpuTest, TileQueueRendersTheSameFrame)
 {
     std::mt19937 rng(777);
@@ -306,10 +307,10 @@ TEST_F(GpuTest, TileQueueRendersTheSameFrame)
     palette.materials[2].reflect = 0.6f;
     uint32_t skyTiles = 0, tracedTiles = 0;
     const int w = 101, h = 67;
+    Renderer grid(context(), w, h), queued(context(), w, h), traced(context(), w, h);
+    grid.setTileQueue(false);
+    queued.setTileQueue(true);
     for (int scale = 1; scale <= 3; ++scale) {
-        Renderer grid(context(), w, h), queued(context(), w, h);
-        grid.setTileQueue(false);
-        queued.setTileQueue(true);
         grid.setBeamTileScale(scale);
         queued.setBeamTileScale(scale);
         for (int scene = 0; scene < 2; ++scene) {
@@ -337,10 +338,16 @@ TEST_F(GpuTest, TileQueueRendersTheSameFrame)
                 s.reflections = cam == 0 ? 2 : 0;
                 grid.render(world, camera, s);
                 queued.render(world, camera, s);
+                RenderSettings withoutBeam = s;
+                withoutBeam.beam = false;
+                traced.render(world, camera, withoutBeam);
                 std::string where = "scene " + std::to_string(scene) + " scale " + std::to_string(scale) + " camera " + std::to_string(cam);
-                EXPECT_EQ(grid.readColor(), queued.readColor()) << where;
-                std::vector<float> gridDepth = grid.readDepth(), queuedDepth = queued.readDepth();
-                EXPECT_EQ(std::memcmp(gridDepth.data(), queuedDepth.data(), gridDepth.size() * sizeof(float)), 0) << where;
+                std::vector<uint8_t> colour = traced.readColor();
+                EXPECT_EQ(grid.readColor(), colour) << where;
+                EXPECT_EQ(queued.readColor(), colour) << where;
+                std::vector<float> gridDepth = grid.readDepth(), queuedDepth = queued.readDepth(), tracedDepth = traced.readDepth();
+                EXPECT_EQ(std::memcmp(gridDepth.data(), tracedDepth.data(), gridDepth.size() * sizeof(float)), 0) << where;
+                EXPECT_EQ(std::memcmp(queuedDepth.data(), tracedDepth.data(), gridDepth.size() * sizeof(float)), 0) << where;
                 // A sky tile's heat is the beam pass's share alone; traced ones do what the grid does.
                 // (Where the beam pass proved a tile empty only for the queue, its rays walk on from
                 // its start without it.)
