@@ -49,7 +49,7 @@ layout(constant_id = 11) const int kLaneBlocks = 0;
 // masks, so a tile of sky costs it the whole shader): 1, this pass traces the queue's trace tiles;
 // 2, it is the sky pass over the queue's sky tiles, which writes what a miss writes and nothing else.
 // Without a queue (0; GPUs) the tiles the beam pass proved empty exit the same way (H100, 4K primary
-// rays 0.520-0.522 against 0.526 ms, with shadows 0.802-0.804 against 0.811).
+// rays 0.520-0.521 against 0.526-0.527 ms, with shadows 0.803-0.804 against 0.810-0.812).
 layout(constant_id = 12) const int kTileQueue = 0;
 #if RAYCAST_GROUP_X % 2 != 0 || RAYCAST_GROUP_Y % 4 != 0
 #error "kLaneBlocks tiles the workgroup with 2x4 blocks"

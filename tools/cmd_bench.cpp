@@ -161,9 +161,11 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             iterations /= double(std::max<size_t>(1, heat.size()));
             double rays = double(size.x) * double(size.y) / (m * 1e-3);
             std::string name = concat(mode.name, " ", size.x, "x", size.y);
+            glm::uvec2 queue = renderer.readTileQueueCounts();
             rows.push_back({"render", name, m, "ms",
                             concat(rays / 1e9, " G primary rays/s; ", 1000.0 / m, " fps; ", iterations, " iterations/pixel; ",
-                                   median(beamMs) > 0.0 ? concat("beam passes ", median(beamMs), " ms; ") : std::string(), "thesis scene ", n, "^3; median of ", frames,
+                                   median(beamMs) > 0.0 ? concat("beam passes ", median(beamMs), " ms; ") : std::string(),
+                                   queue.x + queue.y > 0 ? concat("tile queue ", queue.x, " traced, ", queue.y, " sky; ") : std::string(), "thesis scene ", n, "^3; median of ", frames,
                                    mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
         }
         if (size == sizes.front()) {
