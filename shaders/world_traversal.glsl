@@ -97,6 +97,7 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
 
     for (;;) {
         if (++r.steps > maxSteps) return r;
+        bool descend = false;
         if (level >= 0) {
             if (!predicated) {
                 ivec4 key = ivec4(cell >> 2, level);
@@ -105,86 +106,85 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
                     wordKey = key;
                 }
             }
-            if (occupancyBit(word, cell)) {
-                // Descend into the child holding the ray's point at t, without moving along the ray (and
-                // within the volume: the point may round just outside a partial cell at its edge).
-                level--;
-                shift -= 2;
-                lastCell = uvec3((size - 1) >> shift);
-                cell = clamp(ivec3(floor(o + d * t)) >> shift, cell << 2, min((cell << 2) + 3, ivec3(lastCell)));
-                edge *= 0.25;
-                face = vec3(cell + ahead) * edge;
-                tMax = (face - o) * invD;
-                if (predicated && level >= 0) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
-                continue;
-            }
+            descend = occupancyBit(word, cell);
         } else {
             uint material = WORLD_VOXEL(cell);
             if (material != 0u) return solidHit(r, t, cell, axis, stepDir, material);
         }
-        int climb;
-        if (predicated) {
-            bool stepX = tMax.x <= tMax.y && tMax.x <= tMax.z;
-            bool stepY = !stepX && tMax.y <= tMax.z;
-            bool stepZ = !stepX && !stepY;
-            axis = stepX ? 0 : (stepY ? 1 : 2);
-            t = max(t, stepX ? tMax.x : (stepY ? tMax.y : tMax.z));
-            if (t > tEnd) return r;
-            ivec3 before = cell;
-            if (stepX) cell.x += stepDir.x;
-            if (stepY) cell.y += stepDir.y;
-            if (stepZ) cell.z += stepDir.z;
-            if (any(greaterThan(uvec3(cell), lastCell))) return r;
-            ivec3 changed = before ^ cell;
-            climb = min(findMSB(changed.x | changed.y | changed.z) >> 1, topLevel - level);
-            // Lazy climbs: a step that leaves its group, but not the group's parent cell, would climb
-            // one level only to test that parent and descend again where it holds something, which
-            // near surfaces it nearly always does. At the voxels, the level-0 word in registers (read
-            // at the descent, or at the start) answers for the next 4^3 cell; at a level, the new
-            // group's word is nonzero exactly when its parent cell holds something. Where they say
-            // so the ray stays at its level and steps on into the face neighbour; a clear bit or an
-            // empty word takes the usual climb. The walk stays exact (consecutive cells share a
-            // face), but where a descent would have rounded the ray's point into the cell, on a ray
-            // exactly along a voxel face it may take the other of two touching cells.
-            if (lazy && climb == 1 && level < 0 && occupancyBit(word, cell >> 2)) climb = 0;
-            if (lazy && climb == 1 && level >= 0) {
-                uvec2 next = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
-                if ((next.x | next.y) != 0u) {
-                    word = next;
-                    climb = 0;
+        int climb = -1; // levels the walk moves up; -1: a descent
+        if (!descend) {
+            if (predicated) {
+                bool stepX = tMax.x <= tMax.y && tMax.x <= tMax.z;
+                bool stepY = !stepX && tMax.y <= tMax.z;
+                bool stepZ = !stepX && !stepY;
+                axis = stepX ? 0 : (stepY ? 1 : 2);
+                t = max(t, stepX ? tMax.x : (stepY ? tMax.y : tMax.z));
+                if (t > tEnd) return r;
+                ivec3 before = cell;
+                if (stepX) cell.x += stepDir.x;
+                if (stepY) cell.y += stepDir.y;
+                if (stepZ) cell.z += stepDir.z;
+                if (any(greaterThan(uvec3(cell), lastCell))) return r;
+                ivec3 changed = before ^ cell;
+                climb = min(findMSB(changed.x | changed.y | changed.z) >> 1, topLevel - level);
+                // Lazy climbs: a step that leaves its group, but not the group's parent cell, would climb
+                // one level only to test that parent and descend again where it holds something, which
+                // near surfaces it nearly always does. At the voxels, the level-0 word in registers (read
+                // at the descent, or at the start) answers for the next 4^3 cell; at a level, the new
+                // group's word is nonzero exactly when its parent cell holds something. Where they say
+                // so the ray stays at its level and steps on into the face neighbour; a clear bit or an
+                // empty word takes the usual climb. The walk stays exact (consecutive cells share a
+                // face), but where a descent would have rounded the ray's point into the cell, on a ray
+                // exactly along a voxel face it may take the other of two touching cells.
+                if (lazy && climb == 1 && level < 0 && occupancyBit(word, cell >> 2)) climb = 0;
+                if (lazy && climb == 1 && level >= 0) {
+                    uvec2 next = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
+                    if ((next.x | next.y) != 0u) {
+                        word = next;
+                        climb = 0;
+                    }
+                }
+                if (climb <= 0) {
+                    if (stepX) face.x += float(stepDir.x) * edge;
+                    if (stepY) face.y += float(stepDir.y) * edge;
+                    if (stepZ) face.z += float(stepDir.z) * edge;
+                    tMax = (face - o) * invD;
+                    continue;
+                }
+            } else {
+                axis = tMax.x <= tMax.y ? (tMax.x <= tMax.z ? 0 : 2) : (tMax.y <= tMax.z ? 1 : 2);
+                t = max(t, tMax[axis]);
+                if (t > tEnd) return r;
+                int before = cell[axis];
+                int after = before + stepDir[axis];
+                cell[axis] = after;
+                if (after < 0 || (after << shift) >= size[axis]) return r;
+                climb = min(findMSB(before ^ after) >> 1, topLevel - level);
+                if (climb <= 0) {
+                    tMax[axis] = (float((after + ahead[axis]) << shift) - o[axis]) * invD[axis];
+                    continue;
                 }
             }
-            if (climb <= 0) {
-                if (stepX) face.x += float(stepDir.x) * edge;
-                if (stepY) face.y += float(stepDir.y) * edge;
-                if (stepZ) face.z += float(stepDir.z) * edge;
-                tMax = (face - o) * invD;
-                continue;
-            }
-        } else {
-            axis = tMax.x <= tMax.y ? (tMax.x <= tMax.z ? 0 : 2) : (tMax.y <= tMax.z ? 1 : 2);
-            t = max(t, tMax[axis]);
-            if (t > tEnd) return r;
-            int before = cell[axis];
-            int after = before + stepDir[axis];
-            cell[axis] = after;
-            if (after < 0 || (after << shift) >= size[axis]) return r;
-            climb = min(findMSB(before ^ after) >> 1, topLevel - level);
-            if (climb <= 0) {
-                tMax[axis] = (float((after + ahead[axis]) << shift) - o[axis]) * invD[axis];
-                continue;
-            }
         }
-        // Climb to the coarsest level whose cell changed (a level-k cell changes with bit 2k of the
-        // level's coordinate): it may be empty as a whole. The climbed-to cell is in the group the
-        // ray descended from, but the word in registers is a finer level's.
+
+        // A level change. A descent goes into the child holding the ray's point at t, without moving
+        // along the ray (and within the volume: the point may round just outside a partial cell at
+        // its edge). A climb goes to the coarsest level whose cell changed (a level-k cell changes
+        // with bit 2k of the level's coordinate): it may be empty as a whole; the climbed-to cell is
+        // in the group the ray descended from, but the word in registers is a finer level's. Both
+        // share this one copy of the new cell's faces and distances, so lanes of a warp (or of
+        // lavapipe's SIMD vector, which runs every branch) that descend and climb in the same
+        // iteration run it once: H200, primary rays 720x416 0.128 against 0.146 ms, 1920x1088 0.239
+        // against 0.246, 4K the same (0.520-0.522); lavapipe 4.5% fewer instructions per frame.
+        ivec3 from = cell;
         level += climb;
         shift += 2 * climb;
-        cell >>= 2 * climb;
+        lastCell = uvec3((size - 1) >> shift);
+        cell = climb < 0 ? clamp(ivec3(floor(o + d * t)) >> shift, from << 2, min((from << 2) + 3, ivec3(lastCell)))
+                         : from >> max(2 * climb, 0);
         edge = float(1 << shift);
         face = vec3(cell + ahead) * edge;
-        lastCell = uvec3((size - 1) >> shift);
         tMax = (face - o) * invD;
-        if (predicated) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
+        if (predicated && level >= 0) word = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
     }
 }
