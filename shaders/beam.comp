@@ -212,7 +212,7 @@ int collectTileEntities(uint tileIndex, vec3 o, vec3 d, float tanTheta)
 // primary ray of theirs meets anything (one atomic per beam tile).
 void queueRaycastTiles(ivec2 tile, bool sky)
 {
-    ivec2 groups = (params.image.xy + ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) - 1) / ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y);
+    ivec2 groups = raycastTiles();
     ivec2 first = tile * params.beam.x;
     ivec2 last = min(first + params.beam.x, groups) - 1;
     uint slot = atomicAdd(tileQueue[sky ? 3 : 0], uint((last.x - first.x + 1) * (last.y - first.y + 1)));

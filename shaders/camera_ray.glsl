@@ -1,4 +1,5 @@
-// Primary ray directions, shared by the raycaster and the beam pass so both see exactly the same rays.
+// Primary ray directions, shared by the raycaster and the beam pass so both see exactly the same rays,
+// and the image's grid of raycast tiles.
 // Expects `params` (RenderParams) in a uniform block.
 
 // DESIGN.md camera convention: u, v through the pixel centre, y = 0 is the top row.
@@ -9,3 +10,6 @@ vec3 pixelDirection(ivec2 pixel)
     float v = 1.0 - (float(pixel.y) + 0.5) / float(imageSize.y) * 2.0;
     return normalize(params.cameraForward.xyz + u * params.cameraRight.xyz + v * params.cameraUp.xyz);
 }
+
+// The image's raycast tiles (workgroups) per row and column; the tile queue's layout depends on them.
+ivec2 raycastTiles() { return (params.image.xy + ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) - 1) / ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y); }

@@ -91,6 +91,10 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 #include "camera_ray.glsl"
 #include "entity_traversal.glsl"
 
+// The colour image's encoding of a pixel's light (gamma 2.2): every pixel, traced or filled as sky,
+// goes through it, so a sky pixel is the same whichever pass wrote it.
+vec4 displayColor(vec3 radiance) { return vec4(pow(clamp(radiance, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0); }
+
 vec3 skyColor(vec3 d)
 {
     float h = clamp(d.y * 0.5 + 0.5, 0.0, 1.0);
@@ -152,8 +156,8 @@ void main()
     if (kTileQueue != 0) {
         // The beam pass queues its tiles about in row order from the top, so the trace pass takes its
         // queue from the back: bottom-up again. (Sky tiles are queued from the back already.)
-        uvec2 groups = (uvec2(params.image.xy) + uvec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) - 1u) / uvec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y);
-        uint back = kTileQueue == 1 ? gl_NumWorkGroups.x - 1u - gl_WorkGroupID.x : groups.x * groups.y - 1u - gl_WorkGroupID.x;
+        ivec2 groups = raycastTiles();
+        uint back = kTileQueue == 1 ? gl_NumWorkGroups.x - 1u - gl_WorkGroupID.x : uint(groups.x * groups.y) - 1u - gl_WorkGroupID.x;
         uint entry = tileQueue[TILE_QUEUE_FIRST + back];
         group = uvec2(entry & 0xffffu, entry >> 16);
     }
@@ -202,7 +206,7 @@ void main()
     }
     if (kTileQueue == 2 || skyTile) {
         // The pixel of a traced ray that meets nothing, bit for bit.
-        imageStore(colorImage, pixel, vec4(pow(clamp(skyColor(d), 0.0, 1.0), vec3(1.0 / 2.2)), 1.0));
+        imageStore(colorImage, pixel, displayColor(skyColor(d)));
         depth[index] = 1.0 / 0.0;
         heat[index] = steps;
         if (kDeferMirrors != 0) mirrorRecords[index].x = 0u;
@@ -319,7 +323,7 @@ void main()
     }
 
     // A deferred pixel gets its colour from the mirror pass, which adds its steps to the main pass's.
-    if (!deferred) imageStore(colorImage, pixel, vec4(pow(clamp(radiance, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0));
+    if (!deferred) imageStore(colorImage, pixel, displayColor(radiance));
     if (kMirrorPass != 0) {
         heat[index] += steps;
     } else {

@@ -159,7 +159,8 @@ void Renderer::setBeamTileScale(int scale)
 {
     require(scale >= 0 && scale <= 16, "render: beam tile scale must be 0..16");
     beamTileScaleSetting_ = scale;
-    if (!beamProofSet_) buildBeamPipelines(defaultBeamProof()); // the GPUs' stretch round follows the scale
+    // The GPUs' stretch round follows the scale (a rebuild only where it changes).
+    if (!beamProofSet_ && defaultBeamProof() != beamProof_) buildBeamPipelines(defaultBeamProof());
 }
 
 Renderer::BeamProof Renderer::defaultBeamProof() const
@@ -248,8 +249,9 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
 
 void Renderer::setTileQueue(bool queue)
 {
+    bool was = tileQueueOn();
     tileQueue_ = queue ? 1 : 0;
-    buildBeamPipelines(beamProof_); // the beam pass fills the queue or not
+    if (tileQueueOn() != was) buildBeamPipelines(beamProof_); // the beam pass fills the queue or not
 }
 
 void Renderer::setBeamProof(const BeamProof& proof)

@@ -61,6 +61,7 @@ public:
         int refineCells = 0;   // kRefineCells
         int stretchRounds = 0; // kStretchRounds
         int segments = 8;      // kSegments: 1, 2, 4, ... 64
+        bool operator==(const BeamProof&) const = default;
     };
     void setBeamProof(const BeamProof& proof);
     // Edge of a beam tile in raycast tiles (0: the per-device choice, see beamTileScale), settable so
