@@ -1,10 +1,12 @@
 // End-to-end `voxel render` through the real binary: outputs, depth against the CPU reference, and
-// bad input (one line on stderr, non-zero exit, nothing written).
+// bad input (one line on stderr, non-zero exit, nothing written); `voxel bench`'s mode and size picks.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -28,14 +30,21 @@ struct ToolRun {
     std::string err;
 };
 
-ToolRun runTool(const std::string& args, const fs::path& dir)
+std::string readText(const fs::path& path)
 {
-    fs::path errFile = dir / "stderr.txt";
-    std::string command = std::string("VOXEL_VALIDATION=1 ") + VOXEL_TOOL_PATH + " " + args + " 2>" + errFile.string() + " >/dev/null";
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Runs the voxel binary with validation on; stdout goes to `out` when given.
+ToolRun runTool(const std::string& args, const fs::path& dir, std::string* out = nullptr)
+{
+    fs::path errFile = dir / "stderr.txt", outFile = dir / "stdout.txt";
+    std::string command = std::string("VOXEL_VALIDATION=1 ") + VOXEL_TOOL_PATH + " " + args + " 2>" + errFile.string() + " >" +
+                          (out ? outFile.string() : std::string("/dev/null"));
     int status = std::system(command.c_str());
-    std::ifstream in(errFile);
-    std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    return {status, err};
+    if (out) *out = readText(outFile);
+    return {status, readText(errFile)};
 }
 
 class CliRender : public ::testing::Test {
@@ -143,6 +152,29 @@ TEST_F(CliRender, BadInputGivesOneLineAndWritesNothing)
     EXPECT_NE(badFlag.status, 0);
     EXPECT_NE(badFlag.err.find("--widht"), std::string::npos);
     EXPECT_EQ(runTool("render --help", dir).status, 0);
+}
+
+// --modes and --sizes narrow the render suite to the rows asked for, in the suite's order of modes;
+// an unknown mode or a malformed size is one line on stderr and a non-zero exit.
+TEST_F(CliRender, BenchRunsTheModesAndSizesAskedFor)
+{
+    std::string table;
+    ToolRun run = runTool("bench --quick --only render --frames 1 --modes octree+shadows,plain --sizes 64x48,40x24", dir, &table);
+    ASSERT_EQ(run.status, 0) << run.err;
+    std::vector<std::string> rendered;
+    std::istringstream lines(table);
+    for (std::string line; std::getline(lines, line);) {
+        std::istringstream words(line);
+        std::string suite, mode, size;
+        words >> suite >> mode >> size;
+        if (suite == "render" && size.find('x') != std::string::npos) rendered.push_back(mode + " " + size);
+    }
+    EXPECT_EQ(rendered, (std::vector<std::string>{"plain 64x48", "octree+shadows 64x48", "plain 40x24", "octree+shadows 40x24"})) << table;
+    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48"}) {
+        ToolRun rejected = runTool(std::string("bench --quick --only render --frames 1 ") + bad, dir);
+        EXPECT_NE(rejected.status, 0) << bad;
+        EXPECT_EQ(std::count(rejected.err.begin(), rejected.err.end(), '\n'), 1) << bad << ": " << rejected.err;
+    }
 }
 
 } // namespace

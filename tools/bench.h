@@ -24,6 +24,8 @@ struct BenchOptions {
     int worldSize = 512;
     std::vector<int> entityCounts; // the entities suite's counts; empty = 10, 100, 1,000, 10,000
     bool onlyLargest = false;      // render at the largest image size only (3840x2160; 640x360 with quick)
+    std::vector<std::string> renderModes; // the render suite's modes by name; empty = all
+    std::vector<std::pair<int, int>> renderSizes; // the render suite's image sizes; empty = the suite's own
 };
 
 // Suites implemented in their own files.

@@ -27,11 +27,13 @@ namespace {
 
 const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
-    "                   [--entities N,N,...] [--largest]\n"
+    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n"
     "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
-    "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n";
+    "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n"
+    "--modes picks the render suite's modes: plain, octree-without-beam, octree, octree+shadows,\n"
+    "        octree+shadows+reflections (default all); --sizes its image sizes (e.g. 3840x2160,1920x1088).\n";
 
 // The non-empty items of a comma-separated flag value.
 std::vector<std::string> commaSeparated(const std::string& text)
@@ -82,6 +84,20 @@ struct RenderMode {
     bool beam = true;
 };
 
+// A mode's name as --modes spells it (no spaces).
+std::string modeFlagName(const RenderMode& mode)
+{
+    std::string name = mode.name;
+    std::replace(name.begin(), name.end(), ' ', '-');
+    return name;
+}
+
+// The modes of thesis Tables 5.1 and 5.2. "without beam" is the octree mode with the beam pre-pass
+// off, for the pre-pass's own share (the other octree rows run it where the renderer judges it pays).
+const RenderMode kRenderModes[] = {{"plain", false, false, 0},          {"octree without beam", true, false, 0, false},
+                                   {"octree", true, false, 0},          {"octree+shadows", true, true, 0},
+                                   {"octree+shadows+reflections", true, true, 1}};
+
 // The thesis scene camera (scenes/thesis.json), scaled to the world size.
 Camera thesisCamera(int worldSize)
 {
@@ -123,19 +139,21 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
     rows.push_back({"memory", "device bytes per voxel", double(doubled.deviceBytes()) / double(volumeBytes), "B/voxel",
                     concat(n, "^3 world: old + new volumes, count octree, occupancy pyramid")});
 
-    // "without beam" is the octree mode with the beam pre-pass off, for the pre-pass's own share (the
-    // other octree rows run it where the renderer judges it pays).
-    const RenderMode modes[] = {{"plain", false, false, 0},          {"octree without beam", true, false, 0, false},
-                                {"octree", true, false, 0},          {"octree+shadows", true, true, 0},
-                                {"octree+shadows+reflections", true, true, 1}};
     std::vector<glm::ivec2> sizes = {{720, 416}, {1088, 720}, {1920, 1088}, {3840, 2160}};
     if (options.quick) sizes = {{640, 360}};
     if (options.onlyLargest) sizes = {sizes.back()};
+    if (!options.renderSizes.empty()) {
+        sizes.clear();
+        for (auto [w, h] : options.renderSizes) sizes.push_back({w, h});
+    }
     Camera camera = thesisCamera(n);
     for (glm::ivec2 size : sizes) {
         Renderer renderer(context, size.x, size.y);
         double plainMs = 0.0;
-        for (const RenderMode& mode : modes) {
+        for (const RenderMode& mode : kRenderModes) {
+            if (!options.renderModes.empty() &&
+                std::find(options.renderModes.begin(), options.renderModes.end(), modeFlagName(mode)) == options.renderModes.end())
+                continue;
             RenderSettings s;
             s.width = size.x;
             s.height = size.y;
@@ -299,7 +317,7 @@ int runBench(const Args& args)
         std::fputs(kBenchUsage, stdout);
         return 0;
     }
-    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities"});
+    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes"});
     BenchOptions options;
     options.quick = hasFlag(args, "--quick");
     options.worldSize = flagInt(args, "--world", options.quick ? 128 : 512);
@@ -313,6 +331,18 @@ int runBench(const Args& args)
         options.entityCounts.push_back(int(*count));
     }
     options.onlyLargest = hasFlag(args, "--largest");
+    for (const std::string& mode : commaSeparated(flagValue(args, "--modes"))) {
+        bool known = std::any_of(std::begin(kRenderModes), std::end(kRenderModes), [&](const RenderMode& m) { return modeFlagName(m) == mode; });
+        require(known, concat("--modes: '", mode, "' is not one of plain, octree-without-beam, octree, octree+shadows, octree+shadows+reflections"));
+        options.renderModes.push_back(mode);
+    }
+    for (const std::string& size : commaSeparated(flagValue(args, "--sizes"))) {
+        int w = 0, h = 0;
+        char x = 0, extra = 0;
+        bool parsed = std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && x == 'x';
+        require(parsed && w >= 8 && h >= 8 && w <= 16384 && h <= 16384, concat("--sizes: '", size, "' is not WIDTHxHEIGHT with both in 8..16384"));
+        options.renderSizes.push_back({w, h});
+    }
     auto wanted = [&](const char* suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
 
     std::vector<BenchRow> rows;
