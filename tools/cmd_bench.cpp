@@ -333,7 +333,11 @@ int runBench(const Args& args)
     options.onlyLargest = hasFlag(args, "--largest");
     for (const std::string& mode : commaSeparated(flagValue(args, "--modes"))) {
         bool known = std::any_of(std::begin(kRenderModes), std::end(kRenderModes), [&](const RenderMode& m) { return modeFlagName(m) == mode; });
-        require(known, concat("--modes: '", mode, "' is not one of plain, octree-without-beam, octree, octree+shadows, octree+shadows+reflections"));
+        if (!known) {
+            std::string names;
+            for (const RenderMode& m : kRenderModes) names += (names.empty() ? "" : ", ") + modeFlagName(m);
+            throw Error(concat("--modes: '", mode, "' is not one of ", names));
+        }
         options.renderModes.push_back(mode);
     }
     for (const std::string& size : commaSeparated(flagValue(args, "--sizes"))) {
