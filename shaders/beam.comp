@@ -114,19 +114,6 @@ bool coneStretchMayBeSolid(vec3 o, vec3 d, float tanTheta, float ta, float tb)
     return anySolidCell(min(a, b) - grow, max(a, b) + grow);
 }
 
-// Where the cone can first meet the box, kHuge if it cannot: a point p of the box inside the cone
-// lies within |p - o| tan(theta) of the axis, so the axis passes through the box grown by that
-// much, and it enters that grown box no later than at p's projection on it, no further than |p - o|.
-float coneEntry(vec3 o, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
-{
-    vec3 farCorner = max(abs(lo - o), abs(hi - o));
-    float grow = length(farCorner) * tanTheta + 0.01;
-    vec3 t0 = (lo - grow - o) * invD, t1 = (hi + grow - o) * invD;
-    vec3 tn = min(t0, t1), tf = max(t0, t1);
-    float entry = max(max(tn.x, tn.y), max(tn.z, 0.0));
-    return entry <= min(min(tf.x, tf.y), tf.z) ? entry : kHuge;
-}
-
 // The entities whose boxes the tile's cone meets, so its primary rays test those alone instead of
 // each walking the BVH, nearest first (rays that take the entities before the world find their
 // closest hit early and skip the rest cheaply; each entity's entry distance goes with it, below which

@@ -12,6 +12,7 @@ layout(std430, set = 0, binding = 1) writeonly buffer Echo {
     ivec4 ints[5 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS + 1];
     vec4 sunAxes[2];
     ivec4 sunMap;
+    ivec4 splat[1 + SPLAT_MAX_LEVELS];
 };
 layout(std430, set = 0, binding = 2) readonly buffer Nodes { BvhNode nodes[2]; };
 layout(std430, set = 0, binding = 3) writeonly buffer NodeEcho { vec4 nodeFields[8]; };
@@ -35,6 +36,8 @@ void main()
     sunAxes[0] = params.sunAxisU;
     sunAxes[1] = params.sunAxisV;
     sunMap = params.sunMap;
+    splat[0] = params.splat;
+    for (int l = 0; l < SPLAT_MAX_LEVELS; ++l) splat[1 + l] = params.splatLevels[l];
     for (int i = 0; i < 2; ++i) {
         nodeFields[4 * i + 0] = nodes[i].min0;
         nodeFields[4 * i + 1] = nodes[i].max0;

@@ -16,3 +16,19 @@ void rayToEntity(vec4 row0, vec4 row1, vec4 row2, vec3 o, vec3 d, out vec3 local
     localO = vec3(dot(row0.xyz, o), dot(row1.xyz, o), dot(row2.xyz, o)) + vec3(row0.w, row1.w, row2.w);
     localD = vec3(dot(row0.xyz, d), dot(row1.xyz, d), dot(row2.xyz, d));
 }
+
+// Where a cone of rays from o around unit axis d (invD = safeInverse(d)), half-angle theta, can first
+// meet the box [lo, hi], kHuge if it cannot. A point p of the box inside the cone lies within
+// |p - o| tan(theta) of the axis, so the axis passes through the box grown by that much, and it
+// enters that grown box no later than at p's projection on it, no further than |p - o|. (The beam
+// pass's entity boxes, the surface splat's cells.)
+float coneEntry(vec3 o, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
+{
+    vec3 farCorner = max(abs(lo - o), abs(hi - o));
+    float grow = length(farCorner) * tanTheta + 0.01;
+    vec3 t0 = (lo - grow - o) * invD, t1 = (hi + grow - o) * invD;
+    vec3 tn = min(t0, t1), tf = max(t0, t1);
+    float entry = max(max(tn.x, tn.y), max(tn.z, 0.0));
+    return entry <= min(min(tf.x, tf.y), tf.z) ? entry : kHuge;
+}
+

@@ -74,6 +74,7 @@ layout(std430, set = 0, binding = 15) readonly buffer OccupancyWords { uvec2 occ
 layout(std430, set = 0, binding = 16) readonly buffer SunHeights { uint sunHeights[]; };
 layout(std430, set = 0, binding = 17) buffer MirrorRecords { uvec4 mirrorRecords[]; }; // per pixel, voxel_types.h
 layout(std430, set = 0, binding = 18) readonly buffer TileQueue { uint tileQueue[]; };
+layout(std430, set = 0, binding = 19) readonly buffer TileStarts { uint tileStarts[]; }; // surface splat (voxel_types.h)
 
 #define OCTREE params.octree
 #define OCCUPANCY params.occupancy
@@ -90,6 +91,18 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 #include "world_traversal.glsl"
 #include "camera_ray.glsl"
 #include "entity_traversal.glsl"
+
+// The surface splat's bound for the pixel's ray: the smallest start of its tiles at every level.
+float splatStart(ivec2 pixel)
+{
+    uint bound = floatBitsToUint(1.0 / 0.0);
+    for (int level = 0; level < params.splat.x; ++level) {
+        ivec4 L = params.splatLevels[level];
+        ivec2 tile = pixel >> (ivec2(SPLAT_TILE_SHIFT_X, SPLAT_TILE_SHIFT_Y) + SPLAT_LEVEL_SHIFT * level);
+        bound = min(bound, tileStarts[L.z + tile.y * L.x + tile.x]);
+    }
+    return uintBitsToFloat(bound);
+}
 
 // The colour image's encoding of a pixel's light (gamma 2.2): every pixel, traced or filled as sky,
 // goes through it, so a sky pixel is the same whichever pass wrote it.
@@ -203,6 +216,17 @@ void main()
         worldLevel = b.level;
         steps += (b.steps + uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y) - 1u) / uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y);
         skyTile = kTileQueue == 0 && b.t >= kHuge && (tileList < 0 || tileEntities[tileList] == 0);
+    }
+    if (useOctree && (flags & RENDER_FLAG_SPLAT) != 0 && kMirrorPass == 0) {
+        // Where the splat's bound lies beyond the beam's start the ray starts there, at level 0: it
+        // is next to a surface cell. An infinite bound leaves the world out of the ray altogether.
+        float bound = splatStart(pixel);
+        float start = bound * (1.0 - 1e-5) - 0.01;
+        if (start > worldStart) {
+            worldStart = start;
+            worldLevel = 0;
+        }
+        skyTile = skyTile || (isinf(bound) && (ENTITY_COUNT == 0 || (tileList >= 0 && tileEntities[tileList] == 0)));
     }
     if (kTileQueue == 2 || skyTile) {
         // The pixel of a traced ray that meets nothing, bit for bit.

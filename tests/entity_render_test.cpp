@@ -64,13 +64,21 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
     const int w = 96, h = 72;
     // Primary rays take their tile's entities after the world or before it (Renderer::setEntitiesFirst);
     // beam tiles of 2x2 and 3x3 raycast tiles (as GPUs have at 4K and above) list the entities of
-    // their wider cones.
-    Renderer renderers[4] = {Renderer(context(), w, h), Renderer(context(), w, h), Renderer(context(), w, h), Renderer(context(), w, h)};
+    // their wider cones; the last two start the world walk where the surface splat bounds it too (as
+    // GPUs do), with the beam pass for the entity lists alone (no tile queue).
+    Renderer renderers[6] = {Renderer(context(), w, h), Renderer(context(), w, h), Renderer(context(), w, h),
+                             Renderer(context(), w, h), Renderer(context(), w, h), Renderer(context(), w, h)};
     renderers[1].setEntitiesFirst(true);
     renderers[0].setEntitiesFirst(false);
     renderers[2].setBeamTileScale(2);
     renderers[3].setBeamTileScale(3);
     renderers[3].setEntitiesFirst(true);
+    for (int i : {4, 5}) {
+        renderers[i].setSurfaceSplat(true);
+        renderers[i].setTileQueue(false);
+    }
+    renderers[5].setBeamTileScale(2);
+    renderers[5].setEntitiesFirst(false);
     size_t bad = 0, total = 0, entityPixels = 0;
     for (int trial = 0; trial < 8; ++trial) {
         std::vector<CpuEntity> cpu;

@@ -18,7 +18,7 @@ TEST_F(GpuTest, RenderParamsLayoutMatchesShader)
 {
     static_assert(sizeof(gpu::OctreeInfo) == 16 * (2 + VOXEL_MAX_LEVELS));
     static_assert(sizeof(gpu::OccupancyInfo) == 16 * (1 + OCCUPANCY_MAX_LEVELS));
-    static_assert(sizeof(gpu::RenderParams) == 16 * 12 + sizeof(gpu::OctreeInfo) + sizeof(gpu::OccupancyInfo));
+    static_assert(sizeof(gpu::RenderParams) == 16 * (13 + SPLAT_MAX_LEVELS) + sizeof(gpu::OctreeInfo) + sizeof(gpu::OccupancyInfo));
     static_assert(sizeof(gpu::EntityRecord) == 16 * 11);
     static_assert(sizeof(gpu::BvhNode) == 64);
     // The beam pass's structs: only 16-byte vectors (std140 uniform) and four scalars (std430).
@@ -34,10 +34,12 @@ TEST_F(GpuTest, RenderParamsLayoutMatchesShader)
     params.sunAxisU = glm::vec4(0.25f, -1.5f, 2.75f, 4.0f);
     params.sunAxisV = glm::vec4(-0.5f, 8.25f, 3.5f, -7.0f);
     params.sunMap = glm::ivec4(11, 22, 33, 44);
+    params.splat = glm::ivec4(5, -6, 7, -8);
+    for (int l = 0; l < SPLAT_MAX_LEVELS; ++l) params.splatLevels[l] = glm::ivec4(100 * l + 1, 100 * l + 2, 100 * l + 3, -l);
 
     gpu::Buffer uniform(context(), {sizeof(params), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryUsage::HostVisible, "params"});
     uniform.upload(&params, sizeof(params));
-    const size_t echoBytes = 16 * (6 + 6 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS + 3);
+    const size_t echoBytes = 16 * (6 + 6 + VOXEL_MAX_LEVELS + OCCUPANCY_MAX_LEVELS + 3 + 1 + SPLAT_MAX_LEVELS);
     gpu::Buffer echo(context(), {echoBytes});
     gpu::BvhNode nodes[2];
     float* nf = reinterpret_cast<float*>(nodes);

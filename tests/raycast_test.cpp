@@ -2,8 +2,12 @@
 // random scenes and cameras (outside and inside the volume, axis-aligned and grazing rays).
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <memory>
 #include <optional>
 #include <random>
+#include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -60,6 +64,7 @@ struct TestRender {
     int predicatedWalk = -1; // world_traversal.glsl's two forms: the GPUs' (1) and lavapipe's (0)
     int lazyClimbs = -1;     // the predicated form's lazy climbs; -1: on with it (as GPUs at 4K)
     int laneBlocks = -1;     // raycast.comp's mapping of invocations to pixels; -1: the device's
+    int surfaceSplat = -1;   // the surface splat's start bounds instead of the beam pass's; -1: the device's
 };
 
 GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, const TestRender& how = {})
@@ -74,6 +79,7 @@ GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Cam
     if (how.predicatedWalk >= 0) renderer.setPredicatedWorldWalk(how.predicatedWalk != 0);
     renderer.setLazyClimbs(how.lazyClimbs >= 0 ? how.lazyClimbs != 0 : how.predicatedWalk == 1);
     if (how.laneBlocks >= 0) renderer.setLaneBlocks(how.laneBlocks != 0);
+    if (how.surfaceSplat >= 0) renderer.setSurfaceSplat(how.surfaceSplat != 0);
     RenderSettings s;
     s.width = w;
     s.height = h;
@@ -235,6 +241,58 @@ TEST_F(GpuTest, OctreeTakesFewerStepsThanPlainTraversal)
     EXPECT_LE(depthMismatches(octree.depth, plainDepth), 2u);
 }
 
+// The start passes' weak spots (beam pass, surface splat): lone voxels that few rays of a tile meet
+// and a one-voxel rod along the far edge.
+void addLoneVoxelsAndRod(VoxelVolume& volume, int count, std::mt19937& rng)
+{
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    glm::ivec3 size = volume.size();
+    for (int n = 0; n < count; ++n) volume.set({int(u(rng) * size.x), int(u(rng) * size.y), int(u(rng) * size.z)}, MaterialId(1 + n % 3));
+    for (int x = 0; x < size.x; ++x) volume.set({x, size.y / 2, size.z - 1}, 2);
+}
+
+// Their cameras: 0-2 outside at 1.2, 4 and 12 volume widths, 3 inside, 4 grazing along the rod's face.
+Camera startProofCamera(int cam, glm::ivec3 size, std::mt19937& rng)
+{
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    Camera camera;
+    glm::vec3 centre = glm::vec3(size) * 0.5f;
+    float distance = cam == 0 ? 1.2f : cam == 1 ? 4.0f : 12.0f;
+    camera.position = centre + glm::normalize(glm::vec3(u(rng) - 0.5, u(rng) - 0.3, u(rng) - 0.5)) * float(size.x) * distance;
+    camera.lookAt = centre + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) * float(size.x) * 0.3f;
+    if (cam == 3) {
+        camera.position = glm::vec3(u(rng) * size.x, u(rng) * size.y, u(rng) * size.z);
+        camera.lookAt = camera.position + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    } else if (cam == 4) {
+        camera.position = glm::vec3(-15.0f, float(size.y / 2 + 1), float(size.z - 1));
+        camera.lookAt = glm::vec3(float(size.x), float(size.y / 2 + 1) - 0.01f, float(size.z) - 0.5f);
+    }
+    camera.fovDeg = float(30.0 + 80.0 * u(rng));
+    return camera;
+}
+
+// A start pass's frames against the reference and against the frame traced from the camera.
+struct StartProofTally {
+    size_t bad = 0, pixels = 0;
+    uint64_t stepsWith = 0, stepsWithout = 0;
+    // bitExact: the depth equals that of the frame without the pass, bit for bit.
+    void add(const GpuDepth& with, const GpuDepth& without, const std::vector<double>& reference, bool bitExact, const std::string& where)
+    {
+        std::vector<double> withoutDepth(without.depth.begin(), without.depth.end());
+        size_t b = depthMismatches(with.depth, reference);
+        if (bitExact) {
+            EXPECT_EQ(depthMismatches(with.depth, withoutDepth, 0.0, 0.0), 0u) << where;
+        }
+        EXPECT_LE(b, 2u) << where;
+        bad += b;
+        pixels += with.depth.size();
+        for (size_t i = 0; i < with.heat.size(); ++i) {
+            stepsWith += with.heat[i];
+            stepsWithout += without.heat[i];
+        }
+    }
+};
+
 // The beam pass may only move ray starts forward over proven-empty space. Its weak spots are lone
 // voxels that few rays of a tile meet, tiles at the volume's silhouette and wide cones (few pixels,
 // wide fov, far cameras, where it stops at coarse levels), so the scenes are sparse single voxels and
@@ -242,30 +300,13 @@ TEST_F(GpuTest, OctreeTakesFewerStepsThanPlainTraversal)
 TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
 {
     std::mt19937 rng(4242);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    size_t totalBad = 0, totalPixels = 0;
-    uint64_t stepsWith = 0, stepsWithout = 0;
+    StartProofTally tally;
     for (int scene = 0; scene < 6; ++scene) {
         glm::ivec3 size(40 + scene * 9, 36 + scene * 6, 44 + scene * 5);
         VoxelVolume volume(size);
-        int singles = 20 + scene * 15;
-        for (int n = 0; n < singles; ++n)
-            volume.set({int(u(rng) * size.x), int(u(rng) * size.y), int(u(rng) * size.z)}, MaterialId(1 + n % 3));
-        for (int x = 0; x < size.x; ++x) volume.set({x, size.y / 2, size.z - 1}, 2); // a one-voxel rod along the far edge
+        addLoneVoxelsAndRod(volume, 20 + scene * 15, rng);
         for (int cam = 0; cam < 5; ++cam) {
-            Camera camera;
-            glm::vec3 centre = glm::vec3(size) * 0.5f;
-            float distance = cam == 0 ? 1.2f : cam == 1 ? 4.0f : 12.0f;
-            camera.position = centre + glm::normalize(glm::vec3(u(rng) - 0.5, u(rng) - 0.3, u(rng) - 0.5)) * float(size.x) * distance;
-            camera.lookAt = centre + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) * float(size.x) * 0.3f;
-            if (cam == 3) { // inside
-                camera.position = glm::vec3(u(rng) * size.x, u(rng) * size.y, u(rng) * size.z);
-                camera.lookAt = camera.position + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
-            } else if (cam == 4) { // grazing along the rod's face
-                camera.position = glm::vec3(-15.0f, float(size.y / 2 + 1), float(size.z - 1));
-                camera.lookAt = glm::vec3(float(size.x), float(size.y / 2 + 1) - 0.01f, float(size.z) - 0.5f);
-            }
-            camera.fovDeg = float(30.0 + 80.0 * u(rng));
+            Camera camera = startProofCamera(cam, size, rng);
             int w = cam == 2 ? 40 : 88, h = cam == 2 ? 30 : 56; // partial tiles at the right and bottom edges
             // Both beam walks, the GPUs' (stop at the first set cell, eight invocations per tile) and
             // lavapipe's (prove more, one invocation), with none to two rounds of parallel stretch
@@ -278,21 +319,78 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
             withoutBeam.beam = false;
             GpuDepth with = renderDepth(context(), volume, camera, w, h, withBeam);
             GpuDepth without = renderDepth(context(), volume, camera, w, h, withoutBeam);
-            std::vector<double> reference = referenceDepth(volume, camera, w, h);
-            std::vector<double> withoutDepth(without.depth.begin(), without.depth.end());
-            size_t bad = depthMismatches(with.depth, reference);
-            EXPECT_EQ(depthMismatches(with.depth, withoutDepth, 0.0, 0.0), 0u) << "scene " << scene << " camera " << cam;
-            EXPECT_LE(bad, 2u) << "scene " << scene << " camera " << cam;
-            totalBad += bad;
-            totalPixels += with.depth.size();
-            for (size_t i = 0; i < with.heat.size(); ++i) {
-                stepsWith += with.heat[i];
-                stepsWithout += without.heat[i];
-            }
+            tally.add(with, without, referenceDepth(volume, camera, w, h), true, "scene " + std::to_string(scene) + " camera " + std::to_string(cam));
         }
     }
-    EXPECT_LE(double(totalBad), 0.0005 * double(totalPixels)) << totalBad << " of " << totalPixels;
-    EXPECT_LT(stepsWith, stepsWithout); // the heat map counts the beam's steps too
+    EXPECT_LE(double(tally.bad), 0.0005 * double(tally.pixels)) << tally.bad << " of " << tally.pixels;
+    EXPECT_LT(tally.stepsWith, tally.stepsWithout); // the heat map counts the beam's steps too
+}
+
+// The surface splat may only move ray starts forward to the nearest surface cell a tile's rays can
+// meet. Its weak spots are cells whose projection it rounds (lone voxels, thin rods seen edge-on, rays
+// grazing a face), boxes that cross the plane in front of the camera (cameras inside the volume, or
+// right next to a surface) and cameras inside a solid cell, so the scenes mix those with filled boxes
+// and the cameras span far, near, inside, inside solid voxels and grazing.
+TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
+{
+    std::mt19937 rng(5151);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    StartProofTally tally;
+    Palette palette;
+    // Renderers by image size, splat and walk form, kept across scenes (each compiles its pipelines once).
+    std::map<std::tuple<int, int, int, int>, std::unique_ptr<Renderer>> renderers;
+    auto renderer = [&](int w, int h, bool splat, int walk) -> Renderer& {
+        auto& r = renderers[{w, h, splat ? 1 : 0, walk}];
+        if (!r) {
+            r = std::make_unique<Renderer>(context(), w, h);
+            r->setSurfaceSplat(splat);
+            r->setTileQueue(false); // lavapipe's queue would run the beam pass beside the splat
+            r->setPredicatedWorldWalk(walk > 0);
+            r->setLazyClimbs(walk == 2);
+        }
+        return *r;
+    };
+    for (int scene = 0; scene < 6; ++scene) {
+        glm::ivec3 size(38 + scene * 9, 34 + scene * 7, 42 + scene * 5);
+        VoxelVolume volume = scene % 2 == 0 ? randomScene(rng, size) : VoxelVolume(size);
+        addLoneVoxelsAndRod(volume, 20 + scene * 15, rng);
+        // A solid block for the camera to sit in, wide enough that its middle cells are not surface cells.
+        glm::ivec3 block = (size / 3) & ~3;
+        for (int z = block.z; z < block.z + 16; ++z)
+            for (int y = block.y; y < block.y + 16; ++y)
+                for (int x = block.x; x < block.x + 16; ++x) volume.set({x, y, z}, 3);
+        GpuWorld world(context(), {volume.size(), 8, false});
+        world.upload(volume);
+        world.uploadPalette(palette);
+        int walk = scene % 4 == 1 ? 2 : scene % 2; // indexed, predicated, predicated with lazy climbs
+        for (int cam = 0; cam < 7; ++cam) {
+            Camera camera = startProofCamera(std::min(cam, 4), size, rng);
+            if (cam == 5) { // inside the solid block, in a cell none of whose neighbours is empty
+                camera.position = glm::vec3(block) + glm::vec3(6.3f, 5.9f, 6.1f);
+                camera.lookAt = camera.position + glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+            } else if (cam == 6) { // a hair in front of the block's face, looking along it
+                camera.position = glm::vec3(block) + glm::vec3(-0.05f, 3.0f, 3.0f);
+                camera.lookAt = camera.position + glm::vec3(0.2f, 0.1f, 1.0f);
+            }
+            int w = cam == 2 ? 40 : 88, h = cam == 2 ? 30 : 56; // partial tiles at the right and bottom edges
+            RenderSettings s;
+            s.width = w;
+            s.height = h;
+            s.shadows = false;
+            Renderer& splat = renderer(w, h, true, walk);
+            splat.render(world, camera, s);
+            GpuDepth with{splat.readDepth(), splat.readHeat()};
+            s.beam = false;
+            Renderer& plain = renderer(w, h, false, walk);
+            plain.render(world, camera, s);
+            GpuDepth without{plain.readDepth(), plain.readHeat()};
+            // Lazy climbs may take the other of two touching cells on rays along voxel faces (see
+            // DepthMatchesCpuReferenceOnRandomScenes): that walk answers to the reference alone.
+            tally.add(with, without, referenceDepth(volume, camera, w, h), walk != 2, "scene " + std::to_string(scene) + " camera " + std::to_string(cam));
+        }
+    }
+    EXPECT_LE(double(tally.bad), 0.0005 * double(tally.pixels)) << tally.bad << " of " << tally.pixels;
+    EXPECT_LT(tally.stepsWith * 5, tally.stepsWithout * 4);
 }
 
 // The tile queue (lavapipe's default) sends the tiles the beam pass proved to see only sky to the sky

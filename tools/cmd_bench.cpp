@@ -182,7 +182,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             glm::uvec2 queue = renderer.readTileQueueCounts();
             rows.push_back({"render", name, m, "ms",
                             concat(rays / 1e9, " G primary rays/s; ", 1000.0 / m, " fps; ", iterations, " iterations/pixel; ",
-                                   median(beamMs) > 0.0 ? concat("beam passes ", median(beamMs), " ms; ") : std::string(),
+                                   median(beamMs) > 0.0 ? concat("start passes ", median(beamMs), " ms; ") : std::string(),
                                    queue.x + queue.y > 0 ? concat("tile queue ", queue.x, " traced, ", queue.y, " sky; ") : std::string(), "thesis scene ", n, "^3; median of ", frames,
                                    mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
         }

@@ -40,8 +40,9 @@ struct RenderSettings {
     bool medianFilter = false;
     bool useOctree = true;
     bool shadows = true;
-    // Octree mode only: a pre-pass per 8x8 tile proves where the tile's primary rays may start. The
-    // renderer runs it where it pays: on lavapipe always, on GPUs from about 3 M pixels up.
+    // Octree mode only: the start passes bound where primary rays may first meet the world (GPUs: the
+    // surface splat, plus the beam pass for frames with entities from 500 K pixels up; lavapipe: the
+    // beam pass). False: every ray walks from the camera (the bench's "octree without beam" row).
     bool beam = true;
     glm::vec3 sunDirection{0.3f, 1.0f, 0.2f}; // towards the sun
     float ambient = 0.3f;

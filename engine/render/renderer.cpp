@@ -12,6 +12,7 @@
 #include "shaders/raycast_comp.h"
 #include "shaders/sun_entities_comp.h"
 #include "shaders/sun_map_comp.h"
+#include "shaders/surface_splat_comp.h"
 
 namespace voxel {
 namespace {
@@ -35,7 +36,7 @@ gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            0,
                            "raycast",
                            std::move(specialization)};
@@ -233,6 +234,25 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
                                              gpu::MemoryUsage::DeviceLocal, "tile queue"});
     buildBeamPipelines(defaultBeamProof());
 
+    // The surface splat's tile pyramid: levels of tiles four times wider and higher each, up to the
+    // first with at most SPLAT_LEVEL_SPAN tiles a side (voxel_types.h).
+    int splatTiles = 0;
+    for (int level = 0;; ++level) {
+        int tileW = 1 << (SPLAT_TILE_SHIFT_X + SPLAT_LEVEL_SHIFT * level), tileH = 1 << (SPLAT_TILE_SHIFT_Y + SPLAT_LEVEL_SHIFT * level);
+        glm::ivec2 dims((width + tileW - 1) / tileW, (height + tileH - 1) / tileH);
+        require(level < SPLAT_MAX_LEVELS, "render: surface splat pyramid deeper than SPLAT_MAX_LEVELS");
+        splatLevels_[level] = glm::ivec4(dims, splatTiles, 0);
+        splatTiles += dims.x * dims.y;
+        splatLevelCount_ = level + 1;
+        if (dims.x <= SPLAT_LEVEL_SPAN && dims.y <= SPLAT_LEVEL_SPAN) break;
+    }
+    tileStarts_ = gpu::Buffer(context, {size_t(splatTiles) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                        gpu::MemoryUsage::DeviceLocal, "surface splat tile starts"});
+    splat_ = gpu::ComputePipeline(context, {spirv_surface_splat,
+                                            {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                            0,
+                                            "surface splat"});
+
     beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
     beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
     sunFull_ = gpu::ComputePipeline(context, sunMapDesc(0));
@@ -246,6 +266,8 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     medianSet_ = gpu::DescriptorSet(context, median_);
     medianSet_.bind(0, color_).bind(1, filtered_);
 }
+
+void Renderer::setSurfaceSplat(bool splat) { surfaceSplat_ = splat ? 1 : 0; }
 
 void Renderer::setTileQueue(bool queue)
 {
@@ -308,6 +330,9 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
         for (uint32_t b = 7; b <= 11; ++b) bound.set.bind(b, noEntities_);
     bound.set.bind(17, mirrorRecords_.handle() != VK_NULL_HANDLE ? mirrorRecords_ : noEntities_);
     bound.set.bind(18, tileQueueBuffer_);
+    bound.set.bind(19, tileStarts_);
+    bound.splatSet = gpu::DescriptorSet(context_, splat_);
+    bound.splatSet.bind(0, params_).bind(1, world.occupancyWords()).bind(2, tileStarts_);
 
     // Scratch of the rebuilds (the beam pyramid's occupancy rows, then the sun map's full cells): each
     // build writes and reads it within the frame's rebuild passes, so one buffer serves both.
@@ -375,14 +400,22 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     // fetches); on an H100 it paid from 1088x720 up (0.242 against 0.257 ms; 4K 0.76 against 1.08)
     // but not at 720x416 (0.189 against 0.174). lavapipe pays for work, not latency, and gains at
     // every size.
-    bool beam = settings.useOctree && settings.beam && (onCpuDevice() || size_t(width_) * size_t(height_) >= kBeamMinimumGpuPixels);
-    int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0);
+    bool hasEntities = entities && entities->entityCount() > 0;
+    // The surface splat bounds every tile's start; the beam pass then runs only for the entity lists
+    // and the tile queue.
+    bool splat = settings.useOctree && settings.beam && surfaceSplatOn();
+    bool beam = settings.useOctree && settings.beam && (!splat || hasEntities || tileQueueOn()) &&
+                (onCpuDevice() || size_t(width_) * size_t(height_) >= kBeamMinimumGpuPixels);
+    int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0) |
+                (splat ? RENDER_FLAG_SPLAT : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
     params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), -1, 0) : glm::ivec4(0, 0, -1, 0);
     int beamScale = beamTileScale();
     int beamTilesX = (width_ + RAYCAST_GROUP_X * beamScale - 1) / (RAYCAST_GROUP_X * beamScale);
     int beamTilesY = (height_ + RAYCAST_GROUP_Y * beamScale - 1) / (RAYCAST_GROUP_Y * beamScale);
     params.beam = glm::ivec4(beamScale, beamTilesX, beamTilesY, 0);
+    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, 0, 0, 0);
+    for (int level = 0; level < splatLevelCount_; ++level) params.splatLevels[level] = splatLevels_[level];
     params.octree = world.octreeInfo();
     params.occupancy = world.occupancyInfo();
     // Shadow rays stop above the world's highest point in their sun height map texel (octree mode).
@@ -406,7 +439,6 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
 
     timestamps_.reset(cmd);
     timestamps_.write(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-    bool hasEntities = entities && entities->entityCount() > 0;
     BoundSet& sets = setsFor(world, entities);
     // Structures derived from the voxels follow them only when they changed.
     lastRebuilt_ = world.occupancyStale();
@@ -447,6 +479,16 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         gpu::computeBarrier(cmd);
     }
     timestamps_.write(cmd, 6);
+    if (splat) {
+        // Every tile starts at +inf; the previous frame's raycast read the starts, so the clear waits for it.
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 0, nullptr);
+        vkCmdFillBuffer(cmd, tileStarts_.handle(), 0, VK_WHOLE_SIZE, 0x7f800000u);
+        gpu::computeBarrier(cmd);
+        splat_.bind(cmd, sets.splatSet.handle());
+        glm::ivec3 words0 = world.occupancyLayout().wordDims(0);
+        vkCmdDispatch(cmd, uint32_t(words0.x), uint32_t(words0.y), uint32_t(words0.z));
+        gpu::computeBarrier(cmd);
+    }
     bool queued = beam && tileQueueOn();
     lastQueued_ = queued;
     if (queued) {
@@ -468,7 +510,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
             gpu::computeBarrier(cmd);
     }
     timestamps_.write(cmd, 3);
-    lastBeamRan_ = beam;
+    lastStartPassesRan_ = beam || splat;
     bool deferred = deferMirrors(params.image.w, hasEntities ? entities->entityCount() : 0u);
     if (deferred && mirrorRecords_.handle() == VK_NULL_HANDLE) {
         // Allocated by the first frame that needs them; every set made before gets them too.
@@ -518,7 +560,7 @@ FrameTimings Renderer::lastTimings() const
     t.rebuildMs = lastRebuilt_ ? ms[4] - ms[0] : 0.0;
     t.raycastMs = ms[1] - ms[4];
     t.sunGridMs = ms[6] - ms[4];
-    t.beamMs = lastBeamRan_ ? ms[3] - ms[6] : 0.0;
+    t.beamMs = lastStartPassesRan_ ? ms[3] - ms[6] : 0.0;
     t.mainPassMs = ms[5] - ms[3];
     t.mirrorPassMs = ms[1] - ms[5];
     t.deferredMirrors = lastDeferred_;

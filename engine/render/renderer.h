@@ -15,7 +15,7 @@ struct FrameTimings {
     double rebuildMs = 0.0; // structures derived from the voxels, rebuilt when they changed (0: not this frame)
     double raycastMs = 0.0; // the beam pass and the raycast
     double sunGridMs = 0.0; // of which the sun grid's entity lists (frames with entities and shadows)
-    double beamMs = 0.0;    // of which the beam pass (tile starts and entity lists)
+    double beamMs = 0.0;    // of which the start passes: the surface splat and the beam pass (tile starts, entity lists)
     double mainPassMs = 0.0;   // of which the raycast's main pass (all of it when mirrors are not deferred)
     double mirrorPassMs = 0.0; // of which the mirror pass (deferred mirror rays)
     bool deferredMirrors = false; // whether the frame deferred its mirror rays (the mirror pass ran)
@@ -96,6 +96,10 @@ public:
     // default on lavapipe, whose masked branches make a tile of sky cost the whole shader; settable so
     // tests compare both on one device.
     void setTileQueue(bool queue);
+    // Whether octree frames bound their primary rays' starts by the surface splat (surface_splat.comp)
+    // instead of the beam pass (which then runs for the entity lists alone); settable so tests run
+    // both on one device.
+    void setSurfaceSplat(bool splat);
     // The last frame's queue: how many raycast tiles it traced and how many it filled as sky; {0, 0}
     // for a frame without one. (Reads the GPU's queue back.)
     glm::uvec2 readTileQueueCounts() const;
@@ -144,12 +148,18 @@ private:
     int singleTraceSite_ = -1;    // -1: the default
     int deferredMirrors_ = -1;    // -1: the per-device choice
     int tileQueue_ = -1;          // -1: the per-device choice
+    int surfaceSplat_ = -1;       // -1: the per-device choice
+    bool surfaceSplatOn() const { return surfaceSplat_ >= 0 ? surfaceSplat_ != 0 : !onCpuDevice(); }
+    // The surface splat's tile pyramid (voxel_types.h) for this image size, and its tiles.
+    glm::ivec4 splatLevels_[SPLAT_MAX_LEVELS] = {};
+    int splatLevelCount_ = 0;
+    gpu::Buffer tileStarts_;
     gpu::Buffer tileQueueBuffer_; // the tile queue (voxel_types.h), sized for every raycast tile
     gpu::Buffer mirrorRecords_;   // a MirrorRecord per pixel, allocated by the first frame deferring mirrors
     // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
     bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
     std::deque<RaycastVariant> variants_; // a deque: lastVariant_ points into it while variants are added
-    gpu::ComputePipeline raycast_, median_, beamOccupancy_, beamDilation_, sunFull_, sunHeights_, sunEntities_;
+    gpu::ComputePipeline raycast_, median_, splat_, beamOccupancy_, beamDilation_, sunFull_, sunHeights_, sunEntities_;
     gpu::ComputePipeline beam_[2]; // without, with the per-tile entity lists
     gpu::DescriptorSet medianSet_;
     // Descriptor sets per (world, current volume image, entity pool), keyed by the world's and the
@@ -159,7 +169,7 @@ private:
         const gpu::Image* volume = nullptr; // which of the world's two images is current
         uint64_t entities = 0;              // 0: no pool
         uint64_t lastUsed = 0;              // setUses_ when a frame last took it
-        gpu::DescriptorSet set, beamSet, pyramidSet;
+        gpu::DescriptorSet set, beamSet, pyramidSet, splatSet;
         // The beam pass's dilated bit pyramid of this world (BeamPyramid in voxel_types.h).
         gpu::BeamPyramid pyramid{};
         gpu::Buffer pyramidInfo, pyramidBits;
@@ -182,7 +192,7 @@ private:
     gpu::TimestampQueries timestamps_;
     bool settingsMedian_ = false;
     const gpu::ComputePipeline* lastVariant_ = nullptr;
-    bool lastBeamRan_ = false;
+    bool lastStartPassesRan_ = false; // the surface splat or the beam pass
     bool lastRebuilt_ = false;
     bool lastDeferred_ = false;
     bool lastQueued_ = false;

@@ -37,6 +37,7 @@
 #define RENDER_FLAG_SHADOWS 2
 #define RENDER_FLAG_HEATMAP 4
 #define RENDER_FLAG_BEAM 8              /* primary rays start where the beam pass proved their tile empty */
+#define RENDER_FLAG_SPLAT 16            /* primary rays start where the surface splat puts their tile's nearest surface */
 
 #define ENTITY_MAX_LEVELS 8
 #define BVH_STACK_SIZE 32
@@ -64,6 +65,18 @@
  * (1: the world; 0: no mirror ray follows), y = the empty cell before the hit, x and y as 16-bit
  * two's complement (x low), z = its z (16 bits) | material << 16 | lit << 24 | face normal code << 25
  * (2 axis + 1 where it points along +axis, in the hit volume's space), w unused. */
+/* Surface splat (surface_splat.comp): a pyramid of tiles holding the distance (float bits, atomicMin)
+ * below which no primary ray through the tile meets the world; +inf: none meets it. Level k's tiles
+ * are (8 << 2k) x (4 << 2k) pixels (level 0: the 8x4 pixels of one warp of a raycast workgroup),
+ * row-major from tileStarts[splatLevels[k].z]; tile (x, y) of level k holds pixels x << (3 + 2k) ..,
+ * y << (2 + 2k) ... Each surface cell writes at the finest level where its projection spans at most
+ * SPLAT_LEVEL_SPAN tiles a side; the top level has at most that many. A ray's bound is the smallest
+ * of its tiles at every level. */
+#define SPLAT_TILE_SHIFT_X 3
+#define SPLAT_TILE_SHIFT_Y 2
+#define SPLAT_LEVEL_SPAN 16
+#define SPLAT_MAX_LEVELS 12
+#define SPLAT_LEVEL_SHIFT 1
 #define SUN_CELL_TEXELS 4               /* sun height map texels per side of a sun grid cell (shadow rays' entity lists) */
 
 #include "shared_prelude.h"
@@ -174,6 +187,8 @@ struct RenderParams {
     vec4 sunAxisU;                      /* sun height map texel of p: (dot(p, U.xyz) + U.w, dot(p, V.xyz) + V.w), floored */
     vec4 sunAxisV;
     ivec4 sunMap;                       /* x, y: texels per row, column (0: no map this frame); z, w: sun grid cells per row, column */
+    ivec4 splat;                        /* x: surface splat tile levels (0: no splat this frame) */
+    ivec4 splatLevels[SPLAT_MAX_LEVELS]; /* xy: tiles per row, column of level k; z: its first tile */
 };
 
 VOXEL_SHARED_END

@@ -1,0 +1,168 @@
+// Surface splat: where each warp tile's primary rays may first meet the world, from the world's
+// surface cells, splatted forward onto the image instead of walked per tile (the beam pass).
+//
+// A surface cell is an occupied level-0 cell of the occupancy pyramid (4^3 voxels) with an empty
+// face neighbour, or one on the volume's faces. A ray's first occupied cell is always one: the walk
+// moves between face neighbours, so the cell before it is empty (or outside the volume), unless the
+// ray starts in it, and then the camera is in that cell and its distance below is 0. Each surface
+// cell writes its box's distance from the camera (atomicMin) into every tile of the tile pyramid
+// (SplatLevel in voxel_types.h) that its projection may cover, at the finest level where that is at
+// most SPLAT_LEVEL_SPAN tiles a side. A ray of a tile meets no solid voxel nearer than the smallest
+// distance its tiles at all levels hold; +inf: it meets none.
+//
+// Why it is conservative: the box is the cell's grown by kMargin, more than the walk's rounding, so a
+// cell the walk enters where the exact ray only grazes it still counts. The pixel centre of a ray
+// that meets the box lies in the convex hull of the box's projection, so in its bounding rectangle,
+// grown here by a pixel for the projection's rounding. Boxes crossing the plane z = kNear in front of
+// the camera are clipped there: a pixel ray's point at depth z < kNear lies within kNear times the
+// corner rays' slope of the camera, so a box no nearer than that (nearDistance) has no such point on
+// any pixel ray, and a box nearer than that is written into every tile.
+//
+// One workgroup per level-0 word (a group of 4x4x4 cells), one invocation per cell; empty groups end
+// at once.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "voxel_types.h"
+
+layout(local_size_x = 64) in;
+
+layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
+layout(std430, set = 0, binding = 1) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
+layout(std430, set = 0, binding = 2) buffer TileStarts { uint tileStarts[]; };
+
+#include "occupancy.glsl"
+#include "ray_math.glsl"
+
+const float kMargin = 0.02; // voxels: the box's growth, well above the walk's rounding in any world size
+const float kNear = 0.5;    // voxels: the clip plane's depth in front of the camera
+
+// The group's word, then its face neighbours' (-x, +x, -y, +y, -z, +z; 0 outside the volume).
+shared uvec2 words[7];
+
+bool occupiedCell(ivec3 cell, ivec3 group, ivec3 cells)
+{
+    if (any(lessThan(cell, ivec3(0))) || any(greaterThanEqual(cell, cells))) return false;
+    ivec3 offset = (cell >> 2) - group; // zero, or one unit vector
+    int side = offset.x != 0 ? (offset.x < 0 ? 1 : 2) : offset.y != 0 ? (offset.y < 0 ? 3 : 4) : offset.z != 0 ? (offset.z < 0 ? 5 : 6) : 0;
+    return occupancyBit(words[side], cell);
+}
+
+// The box's projection: pixel rectangle [lo, hi] of the pixel centres whose rays may meet it.
+void include(vec2 uv, inout vec2 lo, inout vec2 hi)
+{
+    lo = min(lo, uv);
+    hi = max(hi, uv);
+}
+
+// Writes the box's bound into the tiles of `level` that hold pixels of [pixelLo, pixelHi]. Each
+// tile's rays lie in a cone around the ray through the middle of its pixel centres; where it is
+// narrow the bound is where that cone can first meet the box (coneEntry), and tiles whose cone misses
+// the box get nothing. The half-angle: the pixel centres' points F + uR + vU of the image plane lie
+// at least 1 from the camera, so two of them a distance D apart subtend at most 2 asin(D / 2).
+void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, vec3 lo, vec3 hi, float distance, bool cones)
+{
+    ivec4 L = params.splatLevels[level];
+    ivec2 shift = ivec2(SPLAT_TILE_SHIFT_X, SPLAT_TILE_SHIFT_Y) + SPLAT_LEVEL_SHIFT * level;
+    ivec2 a = pixelLo >> shift, b = min(pixelHi >> shift, L.xy - 1);
+    ivec2 image = params.image.xy;
+    vec3 o = params.cameraPosition.xyz, forward = params.cameraForward.xyz, right = params.cameraRight.xyz, up = params.cameraUp.xyz;
+    vec2 pixelEdge = 2.0 * vec2(length(right), length(up)) / vec2(image); // image-plane distance of neighbouring pixel centres
+    for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) {
+            float bound = distance;
+            if (cones) {
+                ivec2 first = ivec2(x, y) << shift, last = min(first + (ivec2(1) << shift), image) - 1;
+                vec2 middle = (vec2(first + last) * 0.5 + 0.5) / vec2(image) * 2.0 - 1.0;
+                vec3 axis = normalize(forward + middle.x * right - middle.y * up);
+                float halfAngle = 2.0 * asin(min(0.5 * length(vec2(last - first) * 0.5 * pixelEdge), 1.0));
+                if (halfAngle < 1.0) {
+                    float entry = coneEntry(o, safeInverse(axis), tan(halfAngle) * 1.001, lo, hi);
+                    if (entry >= kHuge) continue;
+                    bound = max(bound, entry);
+                }
+            }
+            atomicMin(tileStarts[L.z + y * L.x + x], floatBitsToUint(bound));
+        }
+}
+
+void main()
+{
+    ivec4 L = params.occupancy.levels[0];
+    ivec3 group = ivec3(gl_WorkGroupID);
+    uint index = gl_LocalInvocationIndex;
+    if (index < 7u) {
+        ivec3 g = group;
+        if (index > 0u) g[int(index - 1u) >> 1] += (index & 1u) != 0u ? -1 : 1;
+        bool inside = all(greaterThanEqual(g, ivec3(0))) && all(lessThan(g, L.xyz));
+        words[index] = inside ? occupancyWords[occupancyWordIndex(L, g)] : uvec2(0u);
+    }
+    barrier();
+    if ((words[0].x | words[0].y) == 0u) return;
+
+    ivec3 size = params.octree.volume.xyz;
+    ivec3 cells = (size + 3) >> 2;
+    ivec3 cell = group * 4 + ivec3(index & 3u, (index >> 2) & 3u, index >> 4);
+    if (!occupancyBit(words[0], cell)) return;
+
+    vec3 o = params.cameraPosition.xyz;
+    vec3 lo = vec3(cell * 4) - kMargin, hi = vec3(min(cell * 4 + 4, size)) + kMargin;
+    float distance = length(max(max(lo - o, o - hi), vec3(0.0)));
+    int levels = params.splat.x;
+    ivec2 image = params.image.xy;
+    vec3 forward = params.cameraForward.xyz, right = params.cameraRight.xyz, up = params.cameraUp.xyz;
+    float nearDistance = kNear * sqrt(1.0 + dot(right, right) + dot(up, up));
+    // A box this near the camera goes into every tile, whether or not the cell is a surface cell:
+    // the walk may start inside it (the camera in a solid region).
+    if (distance < nearDistance) {
+        writeTiles(levels - 1, ivec2(0), image - 1, lo, hi, distance, false);
+        return;
+    }
+    bool surface = false;
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = -1; side <= 1; side += 2) {
+            ivec3 next = cell;
+            next[axis] += side;
+            surface = surface || !occupiedCell(next, group, cells);
+        }
+    if (!surface) return;
+
+    // Corners in camera space: (u, v) scaled by depth, and depth; u, v as in pixelDirection.
+    vec3 corner[8];
+    vec3 rightScale = right / dot(right, right), upScale = up / dot(up, up);
+    for (int k = 0; k < 8; ++k) {
+        vec3 q = vec3((k & 1) != 0 ? hi.x : lo.x, (k & 2) != 0 ? hi.y : lo.y, (k & 4) != 0 ? hi.z : lo.z) - o;
+        corner[k] = vec3(dot(q, rightScale), dot(q, upScale), dot(q, forward));
+    }
+    vec2 uvLo = vec2(1e30), uvHi = vec2(-1e30);
+    for (int k = 0; k < 8; ++k)
+        if (corner[k].z >= kNear) include(corner[k].xy / corner[k].z, uvLo, uvHi);
+    // Where edges cross the clip plane (the box's part in front of it is the convex hull of its
+    // corners there and these points).
+    for (int k = 0; k < 8; ++k)
+        for (int bit = 1; bit < 8; bit <<= 1) {
+            int j = k | bit;
+            if (j == k) continue;
+            float za = corner[k].z, zb = corner[j].z;
+            if ((za < kNear) == (zb < kNear)) continue;
+            vec3 p = mix(corner[k], corner[j], (kNear - za) / (zb - za));
+            include(p.xy / kNear, uvLo, uvHi);
+        }
+    if (uvLo.x > uvHi.x) return; // all behind the clip plane
+
+    // Pixel centres: u = (x + 0.5) / W * 2 - 1, v = 1 - (y + 0.5) / H * 2; one pixel more each side.
+    vec2 limit = vec2(image) + 2.0;
+    vec2 xRange = clamp((vec2(uvLo.x, uvHi.x) + 1.0) * 0.5 * float(image.x) - 0.5, vec2(-2.0), vec2(limit.x));
+    vec2 yRange = clamp((1.0 - vec2(uvHi.y, uvLo.y)) * 0.5 * float(image.y) - 0.5, vec2(-2.0), vec2(limit.y));
+    ivec2 pixelLo = ivec2(floor(vec2(xRange.x, yRange.x))) - 1, pixelHi = ivec2(ceil(vec2(xRange.y, yRange.y))) + 1;
+    if (any(lessThan(pixelHi, ivec2(0))) || any(greaterThanEqual(pixelLo, image))) return;
+    pixelLo = max(pixelLo, ivec2(0));
+    pixelHi = min(pixelHi, image - 1);
+
+    int level = 0;
+    for (; level + 1 < levels; ++level) {
+        ivec2 shift = ivec2(SPLAT_TILE_SHIFT_X, SPLAT_TILE_SHIFT_Y) + SPLAT_LEVEL_SHIFT * level;
+        ivec2 span = (pixelHi >> shift) - (pixelLo >> shift);
+        if (all(lessThan(span, ivec2(SPLAT_LEVEL_SPAN)))) break;
+    }
+    writeTiles(level, pixelLo, pixelHi, lo, hi, distance, true);
+}
