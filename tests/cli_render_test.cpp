@@ -170,7 +170,14 @@ TEST_F(CliRender, BenchRunsTheModesAndSizesAskedFor)
         if (suite == "render" && size.find('x') != std::string::npos) rendered.push_back(mode + " " + size);
     }
     EXPECT_EQ(rendered, (std::vector<std::string>{"plain 64x48", "octree+shadows 64x48", "plain 40x24", "octree+shadows 40x24"})) << table;
-    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48"}) {
+    // The start bound by flag: either reports its start pass's time.
+    for (const char* start : {"splat", "beam"}) {
+        std::string out;
+        ToolRun started = runTool(std::string("bench --quick --only render --frames 1 --modes octree --sizes 64x48 --start ") + start, dir, &out);
+        ASSERT_EQ(started.status, 0) << started.err;
+        EXPECT_NE(out.find("start passes"), std::string::npos) << start << ": " << out;
+    }
+    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48", "--start both"}) {
         ToolRun rejected = runTool(std::string("bench --quick --only render --frames 1 ") + bad, dir);
         EXPECT_NE(rejected.status, 0) << bad;
         EXPECT_EQ(std::count(rejected.err.begin(), rejected.err.end(), '\n'), 1) << bad << ": " << rejected.err;

@@ -27,13 +27,15 @@ namespace {
 
 const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
-    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...]\n"
+    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|beam]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n"
     "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
     "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n"
     "--modes picks the render suite's modes: plain, octree-without-beam, octree, octree+shadows,\n"
-    "        octree+shadows+reflections (default all); --sizes its image sizes (e.g. 3840x2160,1920x1088).\n";
+    "        octree+shadows+reflections (default all); --sizes its image sizes (e.g. 3840x2160,1920x1088).\n"
+    "--start picks where primary rays start in octree modes: the surface splat's bound or the beam pass's\n"
+    "        (default: the device's choice, splat on GPUs, beam on lavapipe).\n";
 
 // The non-empty items of a comma-separated flag value.
 std::vector<std::string> commaSeparated(const std::string& text)
@@ -149,6 +151,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
     Camera camera = thesisCamera(n);
     for (glm::ivec2 size : sizes) {
         Renderer renderer(context, size.x, size.y);
+        if (options.surfaceSplat >= 0) renderer.setSurfaceSplat(options.surfaceSplat != 0);
         double plainMs = 0.0;
         for (const RenderMode& mode : kRenderModes) {
             if (!options.renderModes.empty() &&
@@ -247,6 +250,7 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
         pool.commit();
         for (glm::ivec2 size : sizes) {
             Renderer renderer(context, size.x, size.y);
+            if (options.surfaceSplat >= 0) renderer.setSurfaceSplat(options.surfaceSplat != 0);
             for (int reflections : {0, 1}) {
                 RenderSettings s;
                 s.width = size.x;
@@ -317,7 +321,7 @@ int runBench(const Args& args)
         std::fputs(kBenchUsage, stdout);
         return 0;
     }
-    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes"});
+    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes", "--start"});
     BenchOptions options;
     options.quick = hasFlag(args, "--quick");
     options.worldSize = flagInt(args, "--world", options.quick ? 128 : 512);
@@ -346,6 +350,10 @@ int runBench(const Args& args)
         bool parsed = std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && x == 'x';
         require(parsed && w >= 8 && h >= 8 && w <= 16384 && h <= 16384, concat("--sizes: '", size, "' is not WIDTHxHEIGHT with both in 8..16384"));
         options.renderSizes.push_back({w, h});
+    }
+    if (std::string start = flagValue(args, "--start"); !start.empty()) {
+        require(start == "splat" || start == "beam", concat("--start: '", start, "' is not splat or beam"));
+        options.surfaceSplat = start == "splat" ? 1 : 0;
     }
     auto wanted = [&](const char* suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
 

@@ -234,8 +234,8 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
                                              gpu::MemoryUsage::DeviceLocal, "tile queue"});
     buildBeamPipelines(defaultBeamProof());
 
-    // The surface splat's tile pyramid: levels of tiles four times wider and higher each, up to the
-    // first with at most SPLAT_LEVEL_SPAN tiles a side (voxel_types.h).
+    // The surface splat's tile pyramid: each level's tiles twice as wide and high as the last's, up to
+    // the first level with at most SPLAT_LEVEL_SPAN tiles a side (voxel_types.h).
     int splatTiles = 0;
     for (int level = 0;; ++level) {
         int tileW = 1 << (SPLAT_TILE_SHIFT_X + SPLAT_LEVEL_SHIFT * level), tileH = 1 << (SPLAT_TILE_SHIFT_Y + SPLAT_LEVEL_SHIFT * level);

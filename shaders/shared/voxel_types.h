@@ -67,11 +67,11 @@
  * (2 axis + 1 where it points along +axis, in the hit volume's space), w unused. */
 /* Surface splat (surface_splat.comp): a pyramid of tiles holding the distance (float bits, atomicMin)
  * below which no primary ray through the tile meets the world; +inf: none meets it. Level k's tiles
- * are (8 << 2k) x (4 << 2k) pixels (level 0: the 8x4 pixels of one warp of a raycast workgroup),
- * row-major from tileStarts[splatLevels[k].z]; tile (x, y) of level k holds pixels x << (3 + 2k) ..,
- * y << (2 + 2k) ... Each surface cell writes at the finest level where its projection spans at most
- * SPLAT_LEVEL_SPAN tiles a side; the top level has at most that many. A ray's bound is the smallest
- * of its tiles at every level. */
+ * are (8 << k) x (4 << k) pixels (level 0: the 8x4 pixels of one warp of a raycast workgroup),
+ * row-major from tileStarts[splatLevels[k].z]: tile (x, y) of level k holds the pixels (px, py) with
+ * px >> (SPLAT_TILE_SHIFT_X + SPLAT_LEVEL_SHIFT k) == x, likewise py. Each surface cell writes at the
+ * finest level where its projection spans at most SPLAT_LEVEL_SPAN tiles a side; the top level has
+ * at most that many. A ray's bound is the smallest of its tiles at every level. */
 #define SPLAT_TILE_SHIFT_X 3
 #define SPLAT_TILE_SHIFT_Y 2
 #define SPLAT_LEVEL_SPAN 16
