@@ -1,22 +1,23 @@
-// Surface splat: where each warp tile's primary rays may first meet the world, from the world's
-// surface cells, splatted forward onto the image instead of walked per tile (the beam pass).
+// Surface splat: where each warp tile's primary rays may first meet the world, splatted forward from
+// the world's surface cells onto the image instead of walked per tile (the beam pass).
 //
 // A surface cell is an occupied level-0 cell of the occupancy pyramid (4^3 voxels) with an empty
 // face neighbour, or one on the volume's faces. A ray's first occupied cell is always one: the walk
 // moves between face neighbours, so the cell before it is empty (or outside the volume), unless the
-// ray starts in it, and then the camera is in that cell and its distance below is 0. Each surface
-// cell writes its box's distance from the camera (atomicMin) into every tile of the tile pyramid
-// (SplatLevel in voxel_types.h) that its projection may cover, at the finest level where that is at
-// most SPLAT_LEVEL_SPAN tiles a side. A ray of a tile meets no solid voxel nearer than the smallest
-// distance its tiles at all levels hold; +inf: it meets none.
+// ray starts in it, and then the cell's box is next to the camera (below). Each surface cell writes
+// a lower bound of where the tile's rays can enter its box (atomicMin) into every tile of the tile
+// pyramid (voxel_types.h) that its projection may cover, at the finest level where that is at most
+// SPLAT_LEVEL_SPAN tiles a side. No ray of a tile meets a solid voxel nearer than the smallest value
+// its tiles at all levels hold; +inf: it meets none.
 //
 // Why it is conservative: the box is the cell's grown by kMargin, more than the walk's rounding, so a
 // cell the walk enters where the exact ray only grazes it still counts. The pixel centre of a ray
 // that meets the box lies in the convex hull of the box's projection, so in its bounding rectangle,
 // grown here by a pixel for the projection's rounding. Boxes crossing the plane z = kNear in front of
 // the camera are clipped there: a pixel ray's point at depth z < kNear lies within kNear times the
-// corner rays' slope of the camera, so a box no nearer than that (nearDistance) has no such point on
-// any pixel ray, and a box nearer than that is written into every tile.
+// corner rays' slope of the camera (nearDistance), so a box farther than that has no such point on
+// any pixel ray; an occupied cell's box nearer than that, surface cell or not, writes its distance
+// into every tile (a camera inside a solid region starts in such a cell).
 //
 // One workgroup per level-0 word (a group of 4x4x4 cells), one invocation per cell; empty groups end
 // at once.
@@ -47,7 +48,7 @@ bool occupiedCell(ivec3 cell, ivec3 group, ivec3 cells)
     return occupancyBit(words[side], cell);
 }
 
-// The box's projection: pixel rectangle [lo, hi] of the pixel centres whose rays may meet it.
+// Grows the rectangle [lo, hi] of image-plane coordinates (u, v, as in pixelDirection) by a point.
 void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 {
     lo = min(lo, uv);

@@ -513,7 +513,9 @@ TEST_F(GpuTest, EditsBetweenFramesShowOnTheNextFrame)
     world.uploadPalette(Palette{});
     GpuEditor editor(context(), world);
     const int w = 80, h = 56;
-    Renderer renderer(context(), w, h);
+    // The device's start pass and the surface splat (GPUs'), which rereads the occupancy every frame.
+    Renderer renderer(context(), w, h), splat(context(), w, h);
+    splat.setSurfaceSplat(true);
     RenderSettings s;
     s.width = w;
     s.height = h;
@@ -522,9 +524,11 @@ TEST_F(GpuTest, EditsBetweenFramesShowOnTheNextFrame)
     camera.lookAt = glm::vec3(size) * 0.5f;
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     for (int frame = 0; frame < 6; ++frame) {
-        renderer.render(world, camera, s);
         std::vector<double> reference = referenceDepth(volume, camera, w, h);
-        EXPECT_LE(depthMismatches(renderer.readDepth(), reference), 2u) << "frame " << frame;
+        for (Renderer* r : {&renderer, &splat}) {
+            r->render(world, camera, s);
+            EXPECT_LE(depthMismatches(r->readDepth(), reference), 2u) << "frame " << frame << (r == &splat ? " splat" : "");
+        }
         // Alternately carve what the camera sees and fill free space in front of it.
         glm::vec3 centre(u(rng) * size.x, u(rng) * size.y, u(rng) * size.z);
         EditCommand edit = sphereEdit(frame % 2 ? EditOp::FillSphere : EditOp::CarveSphere, centre, 6.0f + 6.0f * u(rng), 5);
