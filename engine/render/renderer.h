@@ -97,8 +97,9 @@ public:
     // tests compare both on one device.
     void setTileQueue(bool queue);
     // Whether octree frames bound their primary rays' starts by the surface splat (surface_splat.comp)
-    // instead of the beam pass (which then runs for the entity lists alone); settable so tests run
-    // both on one device.
+    // instead of the beam pass, which then runs only for entity lists and the tile queue (its bound
+    // still applies where it is the later). On by default on GPUs; settable so tests run both on
+    // one device, and the bench's --start compares them.
     void setSurfaceSplat(bool splat);
     // The last frame's queue: how many raycast tiles it traced and how many it filled as sky; {0, 0}
     // for a frame without one. (Reads the GPU's queue back.)
