@@ -98,7 +98,7 @@ float splatStart(ivec2 pixel)
     uint bound = floatBitsToUint(1.0 / 0.0);
     for (int level = 0; level < params.splat.x; ++level) {
         ivec4 L = params.splatLevels[level];
-        ivec2 tile = pixel >> (ivec2(SPLAT_TILE_SHIFT_X, SPLAT_TILE_SHIFT_Y) + SPLAT_LEVEL_SHIFT * level);
+        ivec2 tile = pixel >> splatTileShift(level);
         bound = min(bound, tileStarts[L.z + tile.y * L.x + tile.x]);
     }
     return uintBitsToFloat(bound);
@@ -207,7 +207,7 @@ void main()
     int worldLevel = -1;
     int tileList = -1;
     bool deferred = false; // the main pass left this pixel's mirror rays to the mirror pass
-    bool skyTile = false;  // no primary ray of the tile meets the world or an entity
+    bool skyTile = false;  // no primary ray of the tile meets the world (an entity may still be listed)
     if (beam) {
         uint tile = (group.y / uint(params.beam.x)) * uint(params.beam.y) + group.x / uint(params.beam.x);
         tileList = ENTITY_COUNT > 0 ? int(tile) * TILE_LIST_INTS : -1;
@@ -215,7 +215,7 @@ void main()
         worldStart = max(0.0, b.t - 0.01 - 1e-5 * b.t);
         worldLevel = b.level;
         steps += (b.steps + uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y) - 1u) / uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y);
-        skyTile = kTileQueue == 0 && b.t >= kHuge && (tileList < 0 || tileEntities[tileList] == 0);
+        skyTile = kTileQueue == 0 && b.t >= kHuge;
     }
     if (useOctree && (flags & RENDER_FLAG_SPLAT) != 0 && kMirrorPass == 0) {
         // Where the splat's bound lies beyond the beam's start the ray starts there, at level 0: it
@@ -226,8 +226,11 @@ void main()
             worldStart = start;
             worldLevel = 0;
         }
-        skyTile = skyTile || (isinf(bound) && (ENTITY_COUNT == 0 || (tileList >= 0 && tileEntities[tileList] == 0)));
+        skyTile = skyTile || isinf(bound);
     }
+    // Without entities, or with the tile's list empty, such a pixel sees only sky (no list: the BVH
+    // walk may find one).
+    skyTile = skyTile && (ENTITY_COUNT == 0 || (tileList >= 0 && tileEntities[tileList] == 0));
     if (kTileQueue == 2 || skyTile) {
         // The pixel of a traced ray that meets nothing, bit for bit.
         imageStore(colorImage, pixel, displayColor(skyColor(d)));

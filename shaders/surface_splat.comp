@@ -31,6 +31,7 @@ layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
 layout(std430, set = 0, binding = 1) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 layout(std430, set = 0, binding = 2) buffer TileStarts { uint tileStarts[]; };
 
+#include "camera_ray.glsl"
 #include "occupancy.glsl"
 #include "ray_math.glsl"
 
@@ -63,18 +64,18 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, vec3 lo, vec3 hi, float distance, bool cones)
 {
     ivec4 L = params.splatLevels[level];
-    ivec2 shift = ivec2(SPLAT_TILE_SHIFT_X, SPLAT_TILE_SHIFT_Y) + SPLAT_LEVEL_SHIFT * level;
+    ivec2 shift = splatTileShift(level);
     ivec2 a = pixelLo >> shift, b = min(pixelHi >> shift, L.xy - 1);
     ivec2 image = params.image.xy;
-    vec3 o = params.cameraPosition.xyz, forward = params.cameraForward.xyz, right = params.cameraRight.xyz, up = params.cameraUp.xyz;
-    vec2 pixelEdge = 2.0 * vec2(length(right), length(up)) / vec2(image); // image-plane distance of neighbouring pixel centres
+    vec3 o = params.cameraPosition.xyz;
+    // Image-plane distance of neighbouring pixel centres.
+    vec2 pixelEdge = 2.0 * vec2(length(params.cameraRight.xyz), length(params.cameraUp.xyz)) / vec2(image);
     for (int y = a.y; y <= b.y; ++y)
         for (int x = a.x; x <= b.x; ++x) {
             float bound = distance;
             if (cones) {
                 ivec2 first = ivec2(x, y) << shift, last = min(first + (ivec2(1) << shift), image) - 1;
-                vec2 middle = (vec2(first + last) * 0.5 + 0.5) / vec2(image) * 2.0 - 1.0;
-                vec3 axis = normalize(forward + middle.x * right - middle.y * up);
+                vec3 axis = imagePointDirection(vec2(first + last) * 0.5);
                 float halfAngle = 2.0 * asin(min(0.5 * length(vec2(last - first) * 0.5 * pixelEdge), 1.0));
                 if (halfAngle < 1.0) {
                     float entry = coneEntry(o, safeInverse(axis), tan(halfAngle) * 1.001, lo, hi);
@@ -161,7 +162,7 @@ void main()
 
     int level = 0;
     for (; level + 1 < levels; ++level) {
-        ivec2 shift = ivec2(SPLAT_TILE_SHIFT_X, SPLAT_TILE_SHIFT_Y) + SPLAT_LEVEL_SHIFT * level;
+        ivec2 shift = splatTileShift(level);
         ivec2 span = (pixelHi >> shift) - (pixelLo >> shift);
         if (all(lessThan(span, ivec2(SPLAT_LEVEL_SPAN)))) break;
     }
