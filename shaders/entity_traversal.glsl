@@ -122,12 +122,13 @@ bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity,
 // surface passes where it came from: startEntity (-1 world) and the empty cell `start` in that
 // volume's space, so it never re-hits its own voxel. The world is searched from worldStart on (the
 // beam pass proves it empty before) up to worldEnd (the sun height map proves it empty after; < 0:
-// not at all), starting at occupancy level worldLevel (-1: the default);
+// not at all), starting at occupancy level worldLevel (-1: the default) and jumping as worldJump says
+// (traceWorld; vec2(kHuge): never);
 // entities from 0, from a list of candidates when tileList >= 0 (in `tileEntities`, voxel_types.h:
 // for closest-hit rays a beam tile's, the entities its cone meets nearest first with a lower bound of
 // their hit distances; for shadow rays their sun grid cell's, tested before the world) and through the
 // BVH otherwise.
-SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldLevel, int tileList, bool secondary, int startEntity, ivec3 start,
+SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldLevel, vec2 worldJump, int tileList, bool secondary, int startEntity, ivec3 start,
                     bool useOctree, bool anyHit)
 {
     SceneHit best;
@@ -162,7 +163,7 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
     // The world through its occupancy pyramid; plain mode (no acceleration) by the voxel DDA alone.
     TraceResult world = noHit();
     if (worldEnd >= 0.0 && worldEnd >= worldStart) {
-        if (useOctree) world = traceWorld(o, d, worldStart, worldEnd, inWorld, start, worldLevel);
+        if (useOctree) world = traceWorld(o, d, worldStart, worldEnd, inWorld, start, worldLevel, worldJump);
         else world = traceVolume(o, d, worldStart, worldEnd, inWorld, start, false, -1);
     }
     best.steps += world.steps;

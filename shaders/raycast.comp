@@ -217,16 +217,24 @@ void main()
         steps += (b.steps + uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y) - 1u) / uint(RAYCAST_GROUP_X * RAYCAST_GROUP_Y);
         skyTile = kTileQueue == 0 && b.t >= kHuge;
     }
+    vec2 worldJump = vec2(kHuge);
     if (useOctree && (flags & RENDER_FLAG_SPLAT) != 0 && kMirrorPass == 0) {
         // Where the splat's bound lies beyond the beam's start the ray starts there, at level 0: it
         // is next to a surface cell. An infinite bound leaves the world out of the ray altogether.
+        // Occupied cells next to the camera are left out of the bound (surface_splat.comp): then the
+        // ray walks from the camera until it is past them all and jumps to the bound from there.
         float bound = splatStart(pixel);
         float start = bound * (1.0 - 1e-5) - 0.01;
-        if (start > worldStart) {
-            worldStart = start;
-            worldLevel = 0;
+        float nearEnd = uintBitsToFloat(tileStarts[params.splat.y]);
+        if (nearEnd > 0.0) {
+            if (start > nearEnd) worldJump = vec2(nearEnd, isinf(bound) ? kHuge : start);
+        } else {
+            if (start > worldStart) {
+                worldStart = start;
+                worldLevel = 0;
+            }
+            skyTile = skyTile || isinf(bound);
         }
-        skyTile = skyTile || isinf(bound);
     }
     // Without entities, or with the tile's list empty, such a pixel sees only sky (no list: the BVH
     // walk may find one).
@@ -260,6 +268,7 @@ void main()
             vec3 rayD = shadowRay ? sun : d;
             vec2 sunAt = sunMapCoordinates(rayO); // used by shadow rays only
             SceneHit hit = traceScene(rayO, rayD, first ? worldStart : 0.0, shadowRay ? shadowWorldEnd(rayO, sunAt) : kHuge, first ? worldLevel : -1,
+                                      first ? worldJump : vec2(kHuge),
                                       shadowRay ? shadowEntityList(sunAt) : (first ? tileList : -1), !first, hitEntity, hitPrevious,
                                       useOctree, shadowRay);
             steps += hit.steps;
@@ -312,7 +321,8 @@ void main()
             firstBounce = 1;
         }
         for (int bounce = firstBounce; bounce <= bounces; ++bounce) {
-            SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, kHuge, bounce == 0 ? worldLevel : -1, bounce == 0 ? tileList : -1,
+            SceneHit hit = traceScene(o, d, bounce == 0 ? worldStart : 0.0, kHuge, bounce == 0 ? worldLevel : -1, bounce == 0 ? worldJump : vec2(kHuge),
+                                      bounce == 0 ? tileList : -1,
                                       secondary, fromEntity, start, useOctree, false);
             steps += hit.steps;
             if (!hit.r.hit) {
@@ -327,7 +337,7 @@ void main()
             bool lit = diffuse > 0.0;
             if (shadows && lit) {
                 vec2 sunAt = sunMapCoordinates(p);
-                SceneHit blocker = traceScene(p, sun, 0.0, shadowWorldEnd(p, sunAt), -1, shadowEntityList(sunAt), true, hit.entity, hit.r.previous,
+                SceneHit blocker = traceScene(p, sun, 0.0, shadowWorldEnd(p, sunAt), -1, vec2(kHuge), shadowEntityList(sunAt), true, hit.entity, hit.r.previous,
                                               useOctree, true);
                 steps += blocker.steps;
                 lit = !blocker.r.hit;

@@ -1,23 +1,28 @@
 // Surface splat: where each warp tile's primary rays may first meet the world, splatted forward from
 // the world's surface cells onto the image instead of walked per tile (the beam pass).
 //
-// A surface cell is an occupied level-0 cell of the occupancy pyramid (4^3 voxels) with an empty
-// face neighbour, or one on the volume's faces. A ray's first occupied cell is always one: the walk
-// moves between face neighbours, so the cell before it is empty (or outside the volume), unless the
-// ray starts in it, and then the cell's box is next to the camera (below). Each surface cell writes
-// a lower bound of where the tile's rays can enter its box (atomicMin) into every tile of the tile
-// pyramid (voxel_types.h) that its projection may cover, at the finest level where that is at most
-// SPLAT_LEVEL_SPAN tiles a side. No ray of a tile meets a solid voxel nearer than the smallest value
-// its tiles at all levels hold; +inf: it meets none.
+// Occupied level-0 cells of the occupancy pyramid (4^3 voxels) whose boxes come nearer the camera than
+// nearDistance (below) are near cells. They write no bound, only how far their boxes reach (the near
+// end, voxel_types.h), and the raycast walks each primary ray from the camera to there before it
+// jumps to the ray's bound. A surface cell is any other occupied cell with a face neighbour that is
+// empty, near or outside the volume. A ray's first hit past the near end lies in a cell that is not
+// near. Going back from it along the walk, which moves between face neighbours, its run of occupied
+// cells that are not near starts at a surface cell, and the ray enters that cell's box before the hit.
+// Each surface cell writes a lower bound of where the tile's rays can enter its box (atomicMin) into
+// every tile of the tile pyramid (voxel_types.h) that its projection may cover, at the finest level
+// where that is at most SPLAT_LEVEL_SPAN tiles a side. No ray of a tile meets a solid voxel past the
+// near end and nearer than the smallest value its tiles at all levels hold; +inf: it meets none there.
+// (Writing the near cells' distances into every tile instead, as this pass first did, gave nothing
+// for a camera a few voxels above the ground: its cell's box holds the camera. With the near end,
+// lavapipe's count for ground cameras on a terrain: 12-18% fewer iterations.)
 //
 // Why it is conservative: the box is the cell's grown by kMargin, more than the walk's rounding, so a
 // cell the walk enters where the exact ray only grazes it still counts. The pixel centre of a ray
 // that meets the box lies in the convex hull of the box's projection, so in its bounding rectangle,
 // grown here by a pixel for the projection's rounding. Boxes crossing the plane z = kNear in front of
 // the camera are clipped there: a pixel ray's point at depth z < kNear lies within kNear times the
-// corner rays' slope of the camera (nearDistance), so a box farther than that has no such point on
-// any pixel ray; an occupied cell's box nearer than that, surface cell or not, writes its distance
-// into every tile (a camera inside a solid region starts in such a cell).
+// corner rays' slope of the camera (nearDistance), so a surface cell's box, farther than that, has
+// no such point on any pixel ray.
 //
 // One workgroup per level-0 word (a group of 4x4x4 cells), one invocation per cell; empty groups end
 // at once.
@@ -61,7 +66,7 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 // narrow the bound is where that cone can first meet the box (coneEntry), and tiles whose cone misses
 // the box get nothing. The half-angle: the pixel centres' points F + uR + vU of the image plane lie
 // at least 1 from the camera, so two of them a distance D apart subtend at most 2 asin(D / 2).
-void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, vec3 lo, vec3 hi, float distance, bool cones)
+void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, vec3 lo, vec3 hi, float distance)
 {
     ivec4 L = params.splatLevels[level];
     ivec2 shift = splatTileShift(level);
@@ -73,15 +78,13 @@ void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, vec3 lo, vec3 hi, float
     for (int y = a.y; y <= b.y; ++y)
         for (int x = a.x; x <= b.x; ++x) {
             float bound = distance;
-            if (cones) {
-                ivec2 first = ivec2(x, y) << shift, last = min(first + (ivec2(1) << shift), image) - 1;
-                vec3 axis = imagePointDirection(vec2(first + last) * 0.5);
-                float halfAngle = 2.0 * asin(min(0.5 * length(vec2(last - first) * 0.5 * pixelEdge), 1.0));
-                if (halfAngle < 1.0) {
-                    float entry = coneEntry(o, safeInverse(axis), tan(halfAngle) * 1.001, lo, hi);
-                    if (entry >= kHuge) continue;
-                    bound = max(bound, entry);
-                }
+            ivec2 first = ivec2(x, y) << shift, last = min(first + (ivec2(1) << shift), image) - 1;
+            vec3 axis = imagePointDirection(vec2(first + last) * 0.5);
+            float halfAngle = 2.0 * asin(min(0.5 * length(vec2(last - first) * 0.5 * pixelEdge), 1.0));
+            if (halfAngle < 1.0) {
+                float entry = coneEntry(o, safeInverse(axis), tan(halfAngle) * 1.001, lo, hi);
+                if (entry >= kHuge) continue;
+                bound = max(bound, entry);
             }
             atomicMin(tileStarts[L.z + y * L.x + x], floatBitsToUint(bound));
         }
@@ -113,18 +116,26 @@ void main()
     ivec2 image = params.image.xy;
     vec3 forward = params.cameraForward.xyz, right = params.cameraRight.xyz, up = params.cameraUp.xyz;
     float nearDistance = kNear * sqrt(1.0 + dot(right, right) + dot(up, up));
-    // A box this near the camera goes into every tile, whether or not the cell is a surface cell:
-    // the walk may start inside it (the camera in a solid region).
+    // Occupied cells this near the camera, surface cells or not, write no bound: the ray walks from
+    // the camera past the farthest point of their boxes (the near end), then jumps to its bound.
     if (distance < nearDistance) {
-        writeTiles(levels - 1, ivec2(0), image - 1, lo, hi, distance, false);
+        atomicMax(tileStarts[params.splat.y], floatBitsToUint(length(max(o - lo, hi - o))));
         return;
     }
+    // Past the near end a ray's first hit lies in a cell that is not near. Going back along the walk
+    // from it, the first cell of its run of occupied cells that are not near follows an empty cell, a
+    // near one or the outside: such cells are the ones that write.
     bool surface = false;
     for (int axis = 0; axis < 3; ++axis)
         for (int side = -1; side <= 1; side += 2) {
             ivec3 next = cell;
             next[axis] += side;
-            surface = surface || !occupiedCell(next, group, cells);
+            bool nearNext = false;
+            if (distance < nearDistance + 4.0 + 2.0 * kMargin) {
+                vec3 nextLo = vec3(next * 4) - kMargin, nextHi = vec3(min(next * 4 + 4, size)) + kMargin;
+                nearNext = length(max(max(nextLo - o, o - nextHi), vec3(0.0))) < nearDistance;
+            }
+            surface = surface || !occupiedCell(next, group, cells) || nearNext;
         }
     if (!surface) return;
 
@@ -166,5 +177,5 @@ void main()
         ivec2 span = (pixelHi >> shift) - (pixelLo >> shift);
         if (all(lessThan(span, ivec2(SPLAT_LEVEL_SPAN)))) break;
     }
-    writeTiles(level, pixelLo, pixelHi, lo, hi, distance, true);
+    writeTiles(level, pixelLo, pixelHi, lo, hi, distance);
 }

@@ -329,8 +329,9 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
 // The surface splat may only move ray starts forward to the nearest surface cell a tile's rays can
 // meet. Its weak spots are cells whose projection it rounds (lone voxels, thin rods seen edge-on, rays
 // grazing a face), boxes that cross the plane in front of the camera (cameras inside the volume, or
-// right next to a surface) and cameras inside a solid cell, so the scenes mix those with filled boxes
-// and the cameras span far, near, inside, inside solid voxels and grazing.
+// right next to a surface), cameras inside a solid cell and rays that leave the cells next to the
+// camera for cells with no empty neighbour, so the scenes mix those with a filled box holding a blind
+// tunnel and the cameras span far, near, inside, inside solid voxels, in the tunnel and grazing.
 TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
 {
     std::mt19937 rng(5151);
@@ -359,11 +360,16 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
         for (int z = block.z; z < block.z + 16; ++z)
             for (int y = block.y; y < block.y + 16; ++y)
                 for (int x = block.x; x < block.x + 16; ++x) volume.set({x, y, z}, 3);
+        // A blind tunnel into it: past the cells next to the camera its rays cross only cells whose
+        // neighbours are all occupied, up to the end wall at x = 11.
+        for (int x = 0; x < 11; ++x)
+            for (int y = 10; y < 12; ++y)
+                for (int z = 10; z < 12; ++z) volume.set(block + glm::ivec3(x, y, z), 0);
         GpuWorld world(context(), {volume.size(), 8, false});
         world.upload(volume);
         world.uploadPalette(palette);
         int walk = scene % 4 == 1 ? 2 : scene % 2; // indexed, predicated, predicated with lazy climbs
-        for (int cam = 0; cam < 7; ++cam) {
+        for (int cam = 0; cam < 8; ++cam) {
             Camera camera = startProofCamera(std::min(cam, 4), size, rng);
             if (cam == 5) { // inside the solid block, in a cell none of whose neighbours is empty
                 camera.position = glm::vec3(block) + glm::vec3(6.3f, 5.9f, 6.1f);
@@ -371,6 +377,9 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
             } else if (cam == 6) { // a hair in front of the block's face, looking along it
                 camera.position = glm::vec3(block) + glm::vec3(-0.05f, 3.0f, 3.0f);
                 camera.lookAt = camera.position + glm::vec3(0.2f, 0.1f, 1.0f);
+            } else if (cam == 7) { // in the tunnel, looking down it
+                camera.position = glm::vec3(block) + glm::vec3(1.5f, 10.9f, 11.1f);
+                camera.lookAt = camera.position + glm::vec3(1.0f, 0.1f * (u(rng) - 0.5), 0.1f * (u(rng) - 0.5));
             }
             int w = cam == 2 ? 40 : 88, h = cam == 2 ? 30 : 56; // partial tiles at the right and bottom edges
             RenderSettings s;

@@ -246,7 +246,8 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
         splatLevelCount_ = level + 1;
         if (dims.x <= SPLAT_LEVEL_SPAN && dims.y <= SPLAT_LEVEL_SPAN) break;
     }
-    tileStarts_ = gpu::Buffer(context, {size_t(splatTiles) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+    splatNearEnd_ = splatTiles;
+    tileStarts_ = gpu::Buffer(context, {size_t(splatTiles + 1) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                         gpu::MemoryUsage::DeviceLocal, "surface splat tile starts"});
     splat_ = gpu::ComputePipeline(context, {spirv_surface_splat,
                                             {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
@@ -414,7 +415,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     int beamTilesX = (width_ + RAYCAST_GROUP_X * beamScale - 1) / (RAYCAST_GROUP_X * beamScale);
     int beamTilesY = (height_ + RAYCAST_GROUP_Y * beamScale - 1) / (RAYCAST_GROUP_Y * beamScale);
     params.beam = glm::ivec4(beamScale, beamTilesX, beamTilesY, 0);
-    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, 0, 0, 0);
+    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, splatNearEnd_, 0, 0);
     for (int level = 0; level < splatLevelCount_; ++level) params.splatLevels[level] = splatLevels_[level];
     params.octree = world.octreeInfo();
     params.occupancy = world.occupancyInfo();
@@ -480,9 +481,11 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     timestamps_.write(cmd, 6);
     if (splat) {
-        // Every tile starts at +inf; the previous frame's raycast read the starts, so the clear waits for it.
+        // Every tile starts at +inf and the near end at 0; the previous frame's raycast read them, so
+        // the clear waits for it.
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 0, nullptr);
-        vkCmdFillBuffer(cmd, tileStarts_.handle(), 0, VK_WHOLE_SIZE, 0x7f800000u);
+        vkCmdFillBuffer(cmd, tileStarts_.handle(), 0, VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 0x7f800000u);
+        vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), sizeof(uint32_t), 0u);
         gpu::computeBarrier(cmd);
         splat_.bind(cmd, sets.splatSet.handle());
         glm::ivec3 words0 = world.occupancyLayout().wordDims(0);

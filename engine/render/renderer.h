@@ -154,6 +154,7 @@ private:
     // The surface splat's tile pyramid (voxel_types.h) for this image size, and its tiles.
     glm::ivec4 splatLevels_[SPLAT_MAX_LEVELS] = {};
     int splatLevelCount_ = 0;
+    int splatNearEnd_ = 0; // tileStarts_ index of the near end (voxel_types.h)
     gpu::Buffer tileStarts_;
     gpu::Buffer tileQueueBuffer_; // the tile queue (voxel_types.h), sized for every raycast tile
     gpu::Buffer mirrorRecords_;   // a MirrorRecord per pixel, allocated by the first frame deferring mirrors

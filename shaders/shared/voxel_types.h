@@ -71,7 +71,10 @@
  * row-major from tileStarts[splatLevels[k].z]: tile (x, y) of level k holds the pixels (px, py) with
  * px >> (SPLAT_TILE_SHIFT_X + SPLAT_LEVEL_SHIFT k) == x, likewise py. Each surface cell writes at the
  * finest level where its projection spans at most SPLAT_LEVEL_SPAN tiles a side; the top level has
- * at most that many. A ray's bound is the smallest of its tiles at every level. */
+ * at most that many. A ray's bound is the smallest of its tiles at every level. After the pyramid,
+ * tileStarts[splat.y] holds the near end (float bits, atomicMax, 0: none): how far the boxes of the
+ * occupied cells next to the camera reach, cells that write no bound; rays walk from the camera to
+ * it before they jump to their bound. */
 #define SPLAT_TILE_SHIFT_X 3
 #define SPLAT_TILE_SHIFT_Y 2
 #define SPLAT_LEVEL_SPAN 16
@@ -187,7 +190,7 @@ struct RenderParams {
     vec4 sunAxisU;                      /* sun height map texel of p: (dot(p, U.xyz) + U.w, dot(p, V.xyz) + V.w), floored */
     vec4 sunAxisV;
     ivec4 sunMap;                       /* x, y: texels per row, column (0: no map this frame); z, w: sun grid cells per row, column */
-    ivec4 splat;                        /* x: surface splat tile levels (0: no splat this frame) */
+    ivec4 splat;                        /* x: surface splat tile levels (0: no splat this frame), y: the near end's index */
     ivec4 splatLevels[SPLAT_MAX_LEVELS]; /* xy: tiles per row, column of level k; z: its first tile */
 };
 
