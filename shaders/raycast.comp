@@ -84,6 +84,7 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 #define ENTITY_COUNT (kHasEntities != 0 ? params.entities.x : 0)
 #define PREDICATED_WORLD_WALK kPredicatedWorldWalk
 #define LAZY_CLIMBS kLazyClimbs
+#define WORLD_JUMPS ((kFlags & RENDER_FLAG_SPLAT) != 0 && kMirrorPass == 0)
 #define BVH_NODE_COUNT params.entities.y
 #define ENTITIES_FIRST kEntitiesFirst
 

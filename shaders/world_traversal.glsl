@@ -56,6 +56,12 @@
 #define LAZY_CLIMBS 0
 #endif
 
+// Whether walks may jump (below); the includer's compile-time choice, so walks that never do carry
+// none of its code (lavapipe, which runs every branch, measured 5% slower with it).
+#ifndef WORLD_JUMPS
+#define WORLD_JUMPS false
+#endif
+
 #ifndef OCCUPANCY_LEVEL
 #define OCCUPANCY_LEVEL(level) OCCUPANCY.levels[level]
 #endif
@@ -69,6 +75,7 @@
 TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInside, ivec3 start, int startLevel, vec2 jump)
 {
     const int kJump = -2; // `climb` of a jump
+    const bool jumps = WORLD_JUMPS;
     const bool predicated = PREDICATED_WORLD_WALK != 0;
     ivec3 size = OCTREE.volume.xyz;
     TraceResult r = noHit();
@@ -81,7 +88,7 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
     ivec3 voxel;
     int axis;
     if (!beginTrace(o, d, invD, size, startInside, start, t, tEnd, voxel, axis)) return r;
-    float phaseEnd = min(tEnd, jump.x); // where the walk ends or jumps
+    float phaseEnd = jumps ? min(tEnd, jump.x) : tEnd; // where the walk ends or jumps
     int level = startLevel >= 0 ? min(startLevel, topLevel) : (startInside ? -1 : min(topLevel, OCCUPANCY.counts.z));
     int shift = level < 0 ? 0 : 2 + 2 * level;
     ivec3 cell = voxel >> shift;
@@ -124,7 +131,7 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
                 axis = stepX ? 0 : (stepY ? 1 : 2);
                 t = max(t, stepX ? tMax.x : (stepY ? tMax.y : tMax.z));
                 if (t > phaseEnd) {
-                    if (t > tEnd) return r;
+                    if (!jumps || t > tEnd) return r;
                     climb = kJump;
                 } else {
                     ivec3 before = cell;
@@ -163,7 +170,7 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
                 axis = tMax.x <= tMax.y ? (tMax.x <= tMax.z ? 0 : 2) : (tMax.y <= tMax.z ? 1 : 2);
                 t = max(t, tMax[axis]);
                 if (t > phaseEnd) {
-                    if (t > tEnd) return r;
+                    if (!jumps || t > tEnd) return r;
                     climb = kJump;
                 } else {
                     int before = cell[axis];
@@ -190,7 +197,7 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
         // against 0.246, 4K the same (0.520-0.522); lavapipe 4.5% fewer instructions per frame.
         // A jump goes to the level-0 cell of the ray's point at jump.y, as a walk starting there would.
         ivec3 from = cell;
-        if (climb == kJump) {
+        if (jumps && climb == kJump) {
             t = max(t, jump.y);
             if (t > tEnd) return r;
             phaseEnd = tEnd;
@@ -202,9 +209,9 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
             shift += 2 * climb;
         }
         lastCell = uvec3((size - 1) >> shift);
-        cell = climb == kJump ? clamp(ivec3(floor(o + d * t)), ivec3(0), size - 1) >> 2
-               : climb < 0    ? clamp(ivec3(floor(o + d * t)) >> shift, from << 2, min((from << 2) + 3, ivec3(lastCell)))
-                              : from >> max(2 * climb, 0);
+        cell = jumps && climb == kJump ? clamp(ivec3(floor(o + d * t)), ivec3(0), size - 1) >> 2
+               : climb < 0             ? clamp(ivec3(floor(o + d * t)) >> shift, from << 2, min((from << 2) + 3, ivec3(lastCell)))
+                                       : from >> max(2 * climb, 0);
         edge = float(1 << shift);
         face = vec3(cell + ahead) * edge;
         tMax = (face - o) * invD;
