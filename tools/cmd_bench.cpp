@@ -28,6 +28,7 @@ namespace {
 const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
     "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|beam]\n"
+    "                   [--camera thesis|ground]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n"
     "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
@@ -35,7 +36,9 @@ const char* kBenchUsage =
     "--modes picks the render suite's modes: plain, octree-without-beam, octree, octree+shadows,\n"
     "        octree+shadows+reflections (default all); --sizes its image sizes (e.g. 3840x2160,1920x1088).\n"
     "--start picks where primary rays start in octree modes: the surface splat's bound or the beam pass's\n"
-    "        (default: the device's choice, splat on GPUs, beam on lavapipe).\n";
+    "        (default: the device's choice, splat on GPUs, beam on lavapipe).\n"
+    "--camera picks the render and entity suites' camera: the thesis scene's (default) or a player's two\n"
+    "        voxels above the valley floor, looking level across it.\n";
 
 // The non-empty items of a comma-separated flag value.
 std::vector<std::string> commaSeparated(const std::string& text)
@@ -100,7 +103,8 @@ const RenderMode kRenderModes[] = {{"plain", false, false, 0},          {"octree
                                    {"octree", true, false, 0},          {"octree+shadows", true, true, 0},
                                    {"octree+shadows+reflections", true, true, 1}};
 
-// The thesis scene camera (scenes/thesis.json), scaled to the world size.
+// The camera of every thesis-scene figure in docs/benchmarks.md (above the hills' near corner, not
+// scenes/thesis.json's view from the front), scaled to the world size.
 Camera thesisCamera(int worldSize)
 {
     float s = float(worldSize) / 512.0f;
@@ -111,12 +115,34 @@ Camera thesisCamera(int worldSize)
     return c;
 }
 
-// The bench world: the thesis scene at n^3 on the GPU (count-octree leaves of 32^3, the thesis's and
-// the scene file's default; the renderer walks the occupancy pyramid), grey with mirror material 3.
-std::unique_ptr<GpuWorld> thesisWorld(gpu::Context& context, int n)
+// A player's camera on the thesis scene's valley floor: two voxels above the ground, in front of the
+// mirror pool, looking level across the valley to the hills at the back. The lower half of its image
+// is ground close to the camera, the case the surface splat's near end exists for.
+Camera groundCamera(const VoxelVolume& world)
 {
+    const glm::ivec3 size = world.size();
+    const int x = size.x / 2, z = int(0.34 * size.z);
+    int ground = 0;
+    for (int y = size.y - 1; y >= 0 && ground == 0; --y)
+        if (world.at({x, y, z}) != kEmpty) ground = y + 1;
+    Camera c;
+    c.position = glm::vec3(float(x) + 0.5f, float(ground) + 2.0f, float(z) + 0.5f);
+    c.lookAt = glm::vec3(c.position.x, c.position.y, float(size.z));
+    c.fovDeg = 60.0f;
+    return c;
+}
+
+// The bench world: the thesis scene at n^3 on the GPU (count-octree leaves of 32^3, the thesis's and
+// the scene file's default; the renderer walks the occupancy pyramid), grey with mirror material 3,
+// and the camera the options pick.
+std::unique_ptr<GpuWorld> thesisWorld(gpu::Context& context, const BenchOptions& options, Camera& camera)
+{
+    const int n = options.worldSize;
     VoxelVolume world({n, n, n});
     generateThesisScene(world);
+    camera = options.groundCamera ? groundCamera(world) : thesisCamera(n);
+    logInfo("bench camera at (", camera.position.x, ", ", camera.position.y, ", ", camera.position.z, ") looking at (", camera.lookAt.x,
+            ", ", camera.lookAt.y, ", ", camera.lookAt.z, ")");
     Palette palette;
     for (auto& m : palette.materials) m.color = glm::vec3(0.7f);
     palette.materials[3].reflect = 0.8f;
@@ -129,7 +155,8 @@ std::unique_ptr<GpuWorld> thesisWorld(gpu::Context& context, int n)
 void benchRender(gpu::Context& context, const BenchOptions& options, int frames, std::vector<BenchRow>& rows)
 {
     int n = options.worldSize;
-    std::unique_ptr<GpuWorld> world = thesisWorld(context, n);
+    Camera camera;
+    std::unique_ptr<GpuWorld> world = thesisWorld(context, options, camera);
     GpuWorld& gpuWorld = *world;
 
     size_t volumeBytes = size_t(n) * size_t(n) * size_t(n);
@@ -148,7 +175,6 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
         sizes.clear();
         for (auto [w, h] : options.renderSizes) sizes.push_back({w, h});
     }
-    Camera camera = thesisCamera(n);
     for (glm::ivec2 size : sizes) {
         Renderer renderer(context, size.x, size.y);
         if (options.surfaceSplat >= 0) renderer.setSurfaceSplat(options.surfaceSplat != 0);
@@ -186,7 +212,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             rows.push_back({"render", name, m, "ms",
                             concat(rays / 1e9, " G primary rays/s; ", 1000.0 / m, " fps; ", iterations, " iterations/pixel; ",
                                    median(beamMs) > 0.0 ? concat("start passes ", median(beamMs), " ms; ") : std::string(),
-                                   queue.x + queue.y > 0 ? concat("tile queue ", queue.x, " traced, ", queue.y, " sky; ") : std::string(), "thesis scene ", n, "^3; median of ", frames,
+                                   queue.x + queue.y > 0 ? concat("tile queue ", queue.x, " traced, ", queue.y, " sky; ") : std::string(), "thesis scene ", n, "^3", options.groundCamera ? ", ground camera" : "", "; median of ", frames,
                                    mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
         }
         if (size == sizes.front()) {
@@ -218,9 +244,9 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
 void benchEntities(gpu::Context& context, const BenchOptions& options, int frames, std::vector<BenchRow>& rows)
 {
     int n = options.worldSize;
-    std::unique_ptr<GpuWorld> world = thesisWorld(context, n);
+    Camera camera;
+    std::unique_ptr<GpuWorld> world = thesisWorld(context, options, camera);
     GpuWorld& gpuWorld = *world;
-    Camera camera = thesisCamera(n);
     std::vector<glm::ivec2> sizes = {{1920, 1080}, {3840, 2160}};
     std::vector<int> counts = {10, 100, 1000, 10000};
     if (options.quick) {
@@ -321,7 +347,7 @@ int runBench(const Args& args)
         std::fputs(kBenchUsage, stdout);
         return 0;
     }
-    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes", "--start"});
+    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes", "--start", "--camera"});
     BenchOptions options;
     options.quick = hasFlag(args, "--quick");
     options.worldSize = flagInt(args, "--world", options.quick ? 128 : 512);
@@ -354,6 +380,10 @@ int runBench(const Args& args)
     if (std::string start = flagValue(args, "--start"); !start.empty()) {
         require(start == "splat" || start == "beam", concat("--start: '", start, "' is not splat or beam"));
         options.surfaceSplat = start == "splat" ? 1 : 0;
+    }
+    if (std::string camera = flagValue(args, "--camera"); !camera.empty()) {
+        require(camera == "thesis" || camera == "ground", concat("--camera: '", camera, "' is not thesis or ground"));
+        options.groundCamera = camera == "ground";
     }
     auto wanted = [&](const char* suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
 
