@@ -37,6 +37,12 @@ uint entityVoxel(ivec3 size, int firstByte, ivec3 voxel)
 #define TRACE_VOXEL(voxel) entityVoxel(entitySize.xyz, entityData.x, voxel)
 #include "traversal_body.glsl"
 
+// Whether the world walk may jump (traceScene); the includer's compile-time choice, so walks that
+// never do carry none of its code (lavapipe, which runs every branch, measured 5% slower with it).
+#ifndef WORLD_JUMPS
+#define WORLD_JUMPS false
+#endif
+
 struct SceneHit {
     TraceResult r;       // in the hit volume's space (world or entity local)
     int entity;          // -1: the world
@@ -122,8 +128,9 @@ bool traceOneEntity(int entity, vec3 o, vec3 d, bool secondary, int startEntity,
 // surface passes where it came from: startEntity (-1 world) and the empty cell `start` in that
 // volume's space, so it never re-hits its own voxel. The world is searched from worldStart on (the
 // beam pass proves it empty before) up to worldEnd (the sun height map proves it empty after; < 0:
-// not at all), starting at occupancy level worldLevel (-1: the default) and jumping as worldJump says
-// (traceWorld; vec2(kHuge): never);
+// not at all), starting at occupancy level worldLevel (-1: the default); a walk that passes
+// worldJump.x without a hit goes on from worldJump.y at level 0 (the caller knows the stretch between
+// holds nothing; worldJump.y > worldEnd: it ends there; vec2(kHuge): no jump);
 // entities from 0, from a list of candidates when tileList >= 0 (in `tileEntities`, voxel_types.h:
 // for closest-hit rays a beam tile's, the entities its cone meets nearest first with a lower bound of
 // their hit distances; for shadow rays their sun grid cell's, tested before the world) and through the
@@ -163,8 +170,24 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
     // The world through its occupancy pyramid; plain mode (no acceleration) by the voxel DDA alone.
     TraceResult world = noHit();
     if (worldEnd >= 0.0 && worldEnd >= worldStart) {
-        if (useOctree) world = traceWorld(o, d, worldStart, worldEnd, inWorld, start, worldLevel, worldJump);
-        else world = traceVolume(o, d, worldStart, worldEnd, inWorld, start, false, -1);
+        if (useOctree) {
+            // A jump is a second walk from worldJump.y at level 0, where the first from the camera
+            // passed worldJump.x without a hit. Both are one call site in a loop: a check inside the
+            // walk's step cost an H100 12% of its 4K primary pass, a second inlined walk its code size.
+            float from = worldStart, end = WORLD_JUMPS ? min(worldEnd, worldJump.x) : worldEnd;
+            int level = worldLevel;
+            for (;;) {
+                uint steps = world.steps;
+                world = traceWorld(o, d, from, end, inWorld, start, level);
+                world.steps += steps;
+                if (!WORLD_JUMPS || world.hit || end >= worldEnd || worldJump.y > worldEnd) break;
+                from = worldJump.y;
+                end = worldEnd;
+                level = 0;
+            }
+        } else {
+            world = traceVolume(o, d, worldStart, worldEnd, inWorld, start, false, -1);
+        }
     }
     best.steps += world.steps;
     if (world.hit && world.t <= tBest) {

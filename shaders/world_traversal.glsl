@@ -56,12 +56,6 @@
 #define LAZY_CLIMBS 0
 #endif
 
-// Whether walks may jump (below); the includer's compile-time choice, so walks that never do carry
-// none of its code (lavapipe, which runs every branch, measured 5% slower with it).
-#ifndef WORLD_JUMPS
-#define WORLD_JUMPS false
-#endif
-
 #ifndef OCCUPANCY_LEVEL
 #define OCCUPANCY_LEVEL(level) OCCUPANCY.levels[level]
 #endif
@@ -69,13 +63,9 @@
 // Traces from o along unit d for t in [tStart, tEnd] like traversal_body.glsl's functions (same
 // TraceResult, same `start` rule for rays that leave a surface). startLevel < 0: the pyramid's start
 // level, or the voxel level for rays that start inside (they leave a surface, so every cell above
-// them is occupied and would only be descended through). A walk that passes jump.x without a hit goes
-// on from jump.y at level 0 (the caller knows [jump.x, jump.y) holds nothing; jump.y >= kHuge: it
-// ends there): primary rays leave the camera's neighbourhood for the surface splat's bound.
-TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInside, ivec3 start, int startLevel, vec2 jump)
+// them is occupied and would only be descended through).
+TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInside, ivec3 start, int startLevel)
 {
-    const int kJump = -2; // `climb` of a jump
-    const bool jumps = WORLD_JUMPS;
     const bool predicated = PREDICATED_WORLD_WALK != 0;
     ivec3 size = OCTREE.volume.xyz;
     TraceResult r = noHit();
@@ -88,7 +78,6 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
     ivec3 voxel;
     int axis;
     if (!beginTrace(o, d, invD, size, startInside, start, t, tEnd, voxel, axis)) return r;
-    float phaseEnd = jumps ? min(tEnd, jump.x) : tEnd; // where the walk ends or jumps
     int level = startLevel >= 0 ? min(startLevel, topLevel) : (startInside ? -1 : min(topLevel, OCCUPANCY.counts.z));
     int shift = level < 0 ? 0 : 2 + 2 * level;
     ivec3 cell = voxel >> shift;
@@ -130,58 +119,50 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
                 bool stepZ = !stepX && !stepY;
                 axis = stepX ? 0 : (stepY ? 1 : 2);
                 t = max(t, stepX ? tMax.x : (stepY ? tMax.y : tMax.z));
-                if (t > phaseEnd) {
-                    if (!jumps || t > tEnd) return r;
-                    climb = kJump;
-                } else {
-                    ivec3 before = cell;
-                    if (stepX) cell.x += stepDir.x;
-                    if (stepY) cell.y += stepDir.y;
-                    if (stepZ) cell.z += stepDir.z;
-                    if (any(greaterThan(uvec3(cell), lastCell))) return r;
-                    ivec3 changed = before ^ cell;
-                    climb = min(findMSB(changed.x | changed.y | changed.z) >> 1, topLevel - level);
-                    // Lazy climbs: a step that leaves its group, but not the group's parent cell, would climb
-                    // one level only to test that parent and descend again where it holds something, which
-                    // near surfaces it nearly always does. At the voxels, the level-0 word in registers (read
-                    // at the descent, or at the start) answers for the next 4^3 cell; at a level, the new
-                    // group's word is nonzero exactly when its parent cell holds something. Where they say
-                    // so the ray stays at its level and steps on into the face neighbour; a clear bit or an
-                    // empty word takes the usual climb. The walk stays exact (consecutive cells share a
-                    // face), but where a descent would have rounded the ray's point into the cell, on a ray
-                    // exactly along a voxel face it may take the other of two touching cells.
-                    if (lazy && climb == 1 && level < 0 && occupancyBit(word, cell >> 2)) climb = 0;
-                    if (lazy && climb == 1 && level >= 0) {
-                        uvec2 next = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
-                        if ((next.x | next.y) != 0u) {
-                            word = next;
-                            climb = 0;
-                        }
+                if (t > tEnd) return r;
+                ivec3 before = cell;
+                if (stepX) cell.x += stepDir.x;
+                if (stepY) cell.y += stepDir.y;
+                if (stepZ) cell.z += stepDir.z;
+                if (any(greaterThan(uvec3(cell), lastCell))) return r;
+                ivec3 changed = before ^ cell;
+                climb = min(findMSB(changed.x | changed.y | changed.z) >> 1, topLevel - level);
+                // Lazy climbs: a step that leaves its group, but not the group's parent cell, would climb
+                // one level only to test that parent and descend again where it holds something, which
+                // near surfaces it nearly always does. At the voxels, the level-0 word in registers (read
+                // at the descent, or at the start) answers for the next 4^3 cell; at a level, the new
+                // group's word is nonzero exactly when its parent cell holds something. Where they say
+                // so the ray stays at its level and steps on into the face neighbour; a clear bit or an
+                // empty word takes the usual climb. The walk stays exact (consecutive cells share a
+                // face), but where a descent would have rounded the ray's point into the cell, on a ray
+                // exactly along a voxel face it may take the other of two touching cells.
+                if (lazy && climb == 1 && level < 0 && occupancyBit(word, cell >> 2)) climb = 0;
+                if (lazy && climb == 1 && level >= 0) {
+                    uvec2 next = occupancyWords[occupancyWordIndex(OCCUPANCY_LEVEL(level), cell >> 2)];
+                    if ((next.x | next.y) != 0u) {
+                        word = next;
+                        climb = 0;
                     }
-                    if (climb <= 0) {
-                        if (stepX) face.x += float(stepDir.x) * edge;
-                        if (stepY) face.y += float(stepDir.y) * edge;
-                        if (stepZ) face.z += float(stepDir.z) * edge;
-                        tMax = (face - o) * invD;
-                        continue;
-                    }
+                }
+                if (climb <= 0) {
+                    if (stepX) face.x += float(stepDir.x) * edge;
+                    if (stepY) face.y += float(stepDir.y) * edge;
+                    if (stepZ) face.z += float(stepDir.z) * edge;
+                    tMax = (face - o) * invD;
+                    continue;
                 }
             } else {
                 axis = tMax.x <= tMax.y ? (tMax.x <= tMax.z ? 0 : 2) : (tMax.y <= tMax.z ? 1 : 2);
                 t = max(t, tMax[axis]);
-                if (t > phaseEnd) {
-                    if (!jumps || t > tEnd) return r;
-                    climb = kJump;
-                } else {
-                    int before = cell[axis];
-                    int after = before + stepDir[axis];
-                    cell[axis] = after;
-                    if (after < 0 || (after << shift) >= size[axis]) return r;
-                    climb = min(findMSB(before ^ after) >> 1, topLevel - level);
-                    if (climb <= 0) {
-                        tMax[axis] = (float((after + ahead[axis]) << shift) - o[axis]) * invD[axis];
-                        continue;
-                    }
+                if (t > tEnd) return r;
+                int before = cell[axis];
+                int after = before + stepDir[axis];
+                cell[axis] = after;
+                if (after < 0 || (after << shift) >= size[axis]) return r;
+                climb = min(findMSB(before ^ after) >> 1, topLevel - level);
+                if (climb <= 0) {
+                    tMax[axis] = (float((after + ahead[axis]) << shift) - o[axis]) * invD[axis];
+                    continue;
                 }
             }
         }
@@ -195,23 +176,12 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
         // lavapipe's SIMD vector, which runs every branch) that descend and climb in the same
         // iteration run it once: H200, primary rays 720x416 0.128 against 0.146 ms, 1920x1088 0.239
         // against 0.246, 4K the same (0.520-0.522); lavapipe 4.5% fewer instructions per frame.
-        // A jump goes to the level-0 cell of the ray's point at jump.y, as a walk starting there would.
         ivec3 from = cell;
-        if (jumps && climb == kJump) {
-            t = max(t, jump.y);
-            if (t > tEnd) return r;
-            phaseEnd = tEnd;
-            axis = -1;
-            level = 0;
-            shift = 2;
-        } else {
-            level += climb;
-            shift += 2 * climb;
-        }
+        level += climb;
+        shift += 2 * climb;
         lastCell = uvec3((size - 1) >> shift);
-        cell = jumps && climb == kJump ? clamp(ivec3(floor(o + d * t)), ivec3(0), size - 1) >> 2
-               : climb < 0             ? clamp(ivec3(floor(o + d * t)) >> shift, from << 2, min((from << 2) + 3, ivec3(lastCell)))
-                                       : from >> max(2 * climb, 0);
+        cell = climb < 0 ? clamp(ivec3(floor(o + d * t)) >> shift, from << 2, min((from << 2) + 3, ivec3(lastCell)))
+                         : from >> max(2 * climb, 0);
         edge = float(1 << shift);
         face = vec3(cell + ahead) * edge;
         tMax = (face - o) * invD;
