@@ -183,7 +183,7 @@ TEST_F(CliRender, BenchRunsTheModesAndSizesAskedFor)
     ASSERT_EQ(grounded.status, 0) << grounded.err;
     EXPECT_NE(ground.find("ground camera"), std::string::npos) << ground;
     EXPECT_EQ(table.find("ground camera"), std::string::npos) << table;
-    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48", "--start both", "--camera sky"}) {
+    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48", "--start both", "--camera sky", "--camera ground:0", "--camera ground:x"}) {
         ToolRun rejected = runTool(std::string("bench --quick --only render --frames 1 ") + bad, dir);
         EXPECT_NE(rejected.status, 0) << bad;
         EXPECT_EQ(std::count(rejected.err.begin(), rejected.err.end(), '\n'), 1) << bad << ": " << rejected.err;

@@ -26,7 +26,7 @@ struct BenchOptions {
     bool onlyLargest = false;      // render at the largest image size only (3840x2160; 640x360 with quick)
     std::vector<std::string> renderModes; // the render suite's modes by name; empty = all
     std::vector<std::pair<int, int>> renderSizes; // the render suite's image sizes; empty = the suite's own
-    bool groundCamera = false; // the render and entity suites' camera: a player's on the valley floor, not the thesis scene's
+    float groundEye = 0.0f; // > 0: the render and entity suites' camera is a player's this many voxels above the valley floor, not the thesis scene's
     int surfaceSplat = -1; // primary rays' start bound in the render and entity suites: 1 surface splat, 0 beam pass, -1 the device's
 };
 

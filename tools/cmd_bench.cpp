@@ -28,7 +28,7 @@ namespace {
 const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
     "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|beam]\n"
-    "                   [--camera thesis|ground]\n"
+    "                   [--camera thesis|ground[:EYE]]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n"
     "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
@@ -37,8 +37,8 @@ const char* kBenchUsage =
     "        octree+shadows+reflections (default all); --sizes its image sizes (e.g. 3840x2160,1920x1088).\n"
     "--start picks where primary rays start in octree modes: the surface splat's bound or the beam pass's\n"
     "        (default: the device's choice, splat on GPUs, beam on lavapipe).\n"
-    "--camera picks the render and entity suites' camera: the thesis scene's (default) or a player's two\n"
-    "        voxels above the valley floor, looking level across it.\n";
+    "--camera picks the render and entity suites' camera: the thesis scene's (default) or a player's EYE\n"
+    "        voxels (default 2, at most 64) above the valley floor, looking level across it.\n";
 
 // The non-empty items of a comma-separated flag value.
 std::vector<std::string> commaSeparated(const std::string& text)
@@ -115,10 +115,11 @@ Camera thesisCamera(int worldSize)
     return c;
 }
 
-// A player's camera on the thesis scene's valley floor: two voxels above the ground, in front of the
+// A player's camera on the thesis scene's valley floor: `eye` voxels above the ground, in front of the
 // mirror pool, looking level across the valley to the hills at the back. The lower half of its image
-// is ground close to the camera, the case the surface splat's near end exists for.
-Camera groundCamera(const VoxelVolume& world)
+// is ground close to the camera; below about two voxels the cells under the camera are near cells
+// (surface_splat.comp), the case the surface splat's near end exists for.
+Camera groundCamera(const VoxelVolume& world, float eye)
 {
     const glm::ivec3 size = world.size();
     const int x = size.x / 2, z = int(0.34 * size.z);
@@ -126,7 +127,7 @@ Camera groundCamera(const VoxelVolume& world)
     for (int y = size.y - 1; y >= 0 && ground == 0; --y)
         if (world.at({x, y, z}) != kEmpty) ground = y + 1;
     Camera c;
-    c.position = glm::vec3(float(x) + 0.5f, float(ground) + 2.0f, float(z) + 0.5f);
+    c.position = glm::vec3(float(x) + 0.5f, float(ground) + eye, float(z) + 0.5f);
     c.lookAt = glm::vec3(c.position.x, c.position.y, float(size.z));
     c.fovDeg = 60.0f;
     return c;
@@ -140,7 +141,7 @@ std::unique_ptr<GpuWorld> thesisWorld(gpu::Context& context, const BenchOptions&
     const int n = options.worldSize;
     VoxelVolume world({n, n, n});
     generateThesisScene(world);
-    camera = options.groundCamera ? groundCamera(world) : thesisCamera(n);
+    camera = options.groundEye > 0.0f ? groundCamera(world, options.groundEye) : thesisCamera(n);
     logInfo("bench camera at (", camera.position.x, ", ", camera.position.y, ", ", camera.position.z, ") looking at (", camera.lookAt.x,
             ", ", camera.lookAt.y, ", ", camera.lookAt.z, ")");
     Palette palette;
@@ -212,7 +213,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             rows.push_back({"render", name, m, "ms",
                             concat(rays / 1e9, " G primary rays/s; ", 1000.0 / m, " fps; ", iterations, " iterations/pixel; ",
                                    median(beamMs) > 0.0 ? concat("start passes ", median(beamMs), " ms; ") : std::string(),
-                                   queue.x + queue.y > 0 ? concat("tile queue ", queue.x, " traced, ", queue.y, " sky; ") : std::string(), "thesis scene ", n, "^3", options.groundCamera ? ", ground camera" : "", "; median of ", frames,
+                                   queue.x + queue.y > 0 ? concat("tile queue ", queue.x, " traced, ", queue.y, " sky; ") : std::string(), "thesis scene ", n, "^3", options.groundEye > 0.0f ? concat(", ground camera ", options.groundEye, " voxels up") : std::string(), "; median of ", frames,
                                    mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
         }
         if (size == sizes.front()) {
@@ -381,9 +382,10 @@ int runBench(const Args& args)
         require(start == "splat" || start == "beam", concat("--start: '", start, "' is not splat or beam"));
         options.surfaceSplat = start == "splat" ? 1 : 0;
     }
-    if (std::string camera = flagValue(args, "--camera"); !camera.empty()) {
-        require(camera == "thesis" || camera == "ground", concat("--camera: '", camera, "' is not thesis or ground"));
-        options.groundCamera = camera == "ground";
+    if (std::string camera = flagValue(args, "--camera"); !camera.empty() && camera != "thesis") {
+        double eye = camera == "ground" ? 2.0 : camera.rfind("ground:", 0) == 0 ? parseNumber(camera.substr(7)).value_or(0.0) : 0.0;
+        require(eye > 0.0 && eye <= 64.0, concat("--camera: '", camera, "' is not thesis, ground or ground:EYE with EYE in (0, 64]"));
+        options.groundEye = float(eye);
     }
     auto wanted = [&](const char* suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
 
