@@ -1,18 +1,15 @@
-// Primary ray directions, shared by the raycaster, the beam pass and the surface splat so all see
-// exactly the same rays, and the image's grids of raycast and splat tiles.
+// Primary ray directions, shared by the raycaster and the beam pass so both see exactly the same
+// rays, and the image's grids of raycast and splat tiles.
 // Expects `params` (RenderParams) in a uniform block.
 
-// DESIGN.md camera convention: u, v through the pixel centre, y = 0 is the top row. `pixel` may lie
-// between pixels (the surface splat's tile middles); at integers it is the pixel's ray.
-vec3 imagePointDirection(vec2 pixel)
+// DESIGN.md camera convention: u, v through the pixel centre, y = 0 is the top row.
+vec3 pixelDirection(ivec2 pixel)
 {
     ivec2 imageSize = params.image.xy;
-    float u = (pixel.x + 0.5) / float(imageSize.x) * 2.0 - 1.0;
-    float v = 1.0 - (pixel.y + 0.5) / float(imageSize.y) * 2.0;
+    float u = (float(pixel.x) + 0.5) / float(imageSize.x) * 2.0 - 1.0;
+    float v = 1.0 - (float(pixel.y) + 0.5) / float(imageSize.y) * 2.0;
     return normalize(params.cameraForward.xyz + u * params.cameraRight.xyz + v * params.cameraUp.xyz);
 }
-
-vec3 pixelDirection(ivec2 pixel) { return imagePointDirection(vec2(pixel)); }
 
 // Log2 of the width and height of the surface splat's tiles at `level` (voxel_types.h).
 ivec2 splatTileShift(int level) { return ivec2(SPLAT_TILE_SHIFT_X, SPLAT_TILE_SHIFT_Y) + SPLAT_LEVEL_SHIFT * level; }

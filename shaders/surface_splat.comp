@@ -8,13 +8,14 @@
 // empty, near or outside the volume. A ray's first hit past the near end lies in a cell that is not
 // near. Going back from it along the walk, which moves between face neighbours, its run of occupied
 // cells that are not near starts at a surface cell, and the ray enters that cell's box before the hit.
-// Each surface cell writes a lower bound of where the tile's rays can enter its box (atomicMin) into
-// every tile of the tile pyramid (voxel_types.h) that its projection may cover, at the finest level
-// where that is at most SPLAT_LEVEL_SPAN tiles a side. No ray of a tile meets a solid voxel past the
+// Each surface cell writes its box's distance from the camera (atomicMin) into every tile of the tile
+// pyramid (voxel_types.h) that its projection may cover, at the finest level where that is at most
+// SPLAT_LEVEL_SPAN tiles a side. No ray of a tile meets a solid voxel past the
 // near end and nearer than the smallest value its tiles at all levels hold; +inf: it meets none there.
 // (Writing the near cells' distances into every tile instead, as this pass first did, gave nothing
 // for a camera a few voxels above the ground: its cell's box holds the camera. With the near end,
-// lavapipe's count for ground cameras on a terrain: 12-18% fewer iterations.)
+// lavapipe's count for ground cameras on a terrain: 12-18% fewer iterations; the bench's camera 1.5
+// voxels above the thesis scene's valley floor, an H100 at 4K: 0.92 against 1.33 ms.)
 //
 // Why it is conservative: the box is the cell's grown by kMargin, more than the walk's rounding, so a
 // cell the walk enters where the exact ray only grazes it still counts. The pixel centre of a ray
@@ -38,7 +39,6 @@ layout(std430, set = 0, binding = 2) buffer TileStarts { uint tileStarts[]; };
 
 #include "camera_ray.glsl"
 #include "occupancy.glsl"
-#include "ray_math.glsl"
 
 const float kMargin = 0.02; // voxels: the box's growth, well above the walk's rounding in any world size
 const float kNear = 0.5;    // voxels: the clip plane's depth in front of the camera
@@ -61,33 +61,17 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
     hi = max(hi, uv);
 }
 
-// Writes the box's bound into the tiles of `level` that hold pixels of [pixelLo, pixelHi]. Each
-// tile's rays lie in a cone around the ray through the middle of its pixel centres; where it is
-// narrow the bound is where that cone can first meet the box (coneEntry), and tiles whose cone misses
-// the box get nothing. The half-angle: the pixel centres' points F + uR + vU of the image plane lie
-// at least 1 from the camera, so two of them a distance D apart subtend at most 2 asin(D / 2).
-void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, vec3 lo, vec3 hi, float distance)
+// Writes the box's distance into the tiles of `level` that hold pixels of [pixelLo, pixelHi]. (Where
+// each tile's cone of rays could first meet the box, coneEntry per tile, made the bound 5% tighter at
+// the thesis camera on lavapipe and 1% at ground cameras, but the pass twice as long: an H200's frame
+// took 3.6-4.5% longer at 4K, 6.6% at 1920x1088, the per-level half-angle included.)
+void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, float distance)
 {
     ivec4 L = params.splatLevels[level];
     ivec2 shift = splatTileShift(level);
     ivec2 a = pixelLo >> shift, b = min(pixelHi >> shift, L.xy - 1);
-    ivec2 image = params.image.xy;
-    vec3 o = params.cameraPosition.xyz;
-    // Image-plane distance of neighbouring pixel centres.
-    vec2 pixelEdge = 2.0 * vec2(length(params.cameraRight.xyz), length(params.cameraUp.xyz)) / vec2(image);
     for (int y = a.y; y <= b.y; ++y)
-        for (int x = a.x; x <= b.x; ++x) {
-            float bound = distance;
-            ivec2 first = ivec2(x, y) << shift, last = min(first + (ivec2(1) << shift), image) - 1;
-            vec3 axis = imagePointDirection(vec2(first + last) * 0.5);
-            float halfAngle = 2.0 * asin(min(0.5 * length(vec2(last - first) * 0.5 * pixelEdge), 1.0));
-            if (halfAngle < 1.0) {
-                float entry = coneEntry(o, safeInverse(axis), tan(halfAngle) * 1.001, lo, hi);
-                if (entry >= kHuge) continue;
-                bound = max(bound, entry);
-            }
-            atomicMin(tileStarts[L.z + y * L.x + x], floatBitsToUint(bound));
-        }
+        for (int x = a.x; x <= b.x; ++x) atomicMin(tileStarts[L.z + y * L.x + x], floatBitsToUint(distance));
 }
 
 void main()
@@ -177,5 +161,5 @@ void main()
         ivec2 span = (pixelHi >> shift) - (pixelLo >> shift);
         if (all(lessThan(span, ivec2(SPLAT_LEVEL_SPAN)))) break;
     }
-    writeTiles(level, pixelLo, pixelHi, lo, hi, distance);
+    writeTiles(level, pixelLo, pixelHi, distance);
 }

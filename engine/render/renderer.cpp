@@ -17,8 +17,10 @@
 namespace voxel {
 namespace {
 
-// Image size from which GPUs run the beam pre-pass (see record()).
+// Image sizes from which GPUs run a start pass (see record()): the beam pass for frames with entities
+// (their tile lists), the surface splat for all others.
 constexpr size_t kBeamMinimumGpuPixels = 500'000;
+constexpr size_t kSplatMinimumGpuPixels = 1'500'000;
 // Image size from which GPUs take the world walk's lazy climbs (world_traversal.glsl). Measured on an
 // H100 (thesis world, primary rays): 3840x2160 0.544 against 0.617 ms, 1920x1088 0.247 against
 // 0.267, but with them at every size 1088x720 0.204 against 0.198 and 720x416 0.159 against 0.147,
@@ -270,6 +272,12 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
 
 void Renderer::setSurfaceSplat(bool splat) { surfaceSplat_ = splat ? 1 : 0; }
 
+bool Renderer::surfaceSplatOn() const
+{
+    if (surfaceSplat_ >= 0) return surfaceSplat_ != 0;
+    return !onCpuDevice() && size_t(width_) * size_t(height_) >= kSplatMinimumGpuPixels;
+}
+
 void Renderer::setTileQueue(bool queue)
 {
     bool was = tileQueueOn();
@@ -397,16 +405,19 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     params.cameraUp = glm::vec4(glm::vec3(basis.up * basis.tanHalfFov), 0.0f);
     params.sunDirection = glm::vec4(glm::normalize(settings.sunDirection), 0.0f);
     params.skyColor = glm::vec4(0.38f, 0.58f, 0.86f, settings.ambient);
-    // The beam pass costs a GPU 0.03-0.14 ms, set by its longest walk (a chain of dependent
-    // fetches); on an H100 it paid from 1088x720 up (0.242 against 0.257 ms; 4K 0.76 against 1.08)
-    // but not at 720x416 (0.189 against 0.174). lavapipe pays for work, not latency, and gains at
-    // every size.
+    // A start pass costs a GPU a fixed 0.03-0.05 ms plus its work. On an H100 (thesis scene, primary
+    // rays, frame times with the pass) the splat paid at 1920x1088 (0.216 against 0.280 ms without a
+    // start pass, the beam pass 0.243) and 4K (0.488 against 0.843, beam 0.522) but not at 1088x720
+    // (0.195 against 0.181, beam 0.187) or 720x416 (0.161 against 0.128). lavapipe pays for work, not
+    // latency, and gains from the beam pass at every size.
     bool hasEntities = entities && entities->entityCount() > 0;
+    size_t pixels = size_t(width_) * size_t(height_);
     // The surface splat bounds every tile's start; the beam pass then runs only for the entity lists
-    // and the tile queue.
+    // and the tile queue. A GPU left to choose runs neither for a small frame without entities.
     bool splat = settings.useOctree && settings.beam && surfaceSplatOn();
+    bool gpuChoosesNone = surfaceSplat_ < 0 && !hasEntities && pixels < kSplatMinimumGpuPixels;
     bool beam = settings.useOctree && settings.beam && (!splat || hasEntities || tileQueueOn()) &&
-                (onCpuDevice() || size_t(width_) * size_t(height_) >= kBeamMinimumGpuPixels);
+                (onCpuDevice() || (pixels >= kBeamMinimumGpuPixels && !gpuChoosesNone));
     int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0) |
                 (splat ? RENDER_FLAG_SPLAT : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));

@@ -98,8 +98,9 @@ public:
     void setTileQueue(bool queue);
     // Whether octree frames bound their primary rays' starts by the surface splat (surface_splat.comp)
     // instead of the beam pass, which then runs only for entity lists and the tile queue (its bound
-    // still applies where it is the later). On by default on GPUs; settable so tests run both on
-    // one device, and the bench's --start compares them.
+    // still applies where it is the later). On by default on GPUs from 1.5 M pixels (below, frames
+    // without entities run no start pass); settable so tests run both on one device, and the bench's
+    // --start compares them, at any size.
     void setSurfaceSplat(bool splat);
     // The last frame's queue: how many raycast tiles it traced and how many it filled as sky; {0, 0}
     // for a frame without one. (Reads the GPU's queue back.)
@@ -150,7 +151,7 @@ private:
     int deferredMirrors_ = -1;    // -1: the per-device choice
     int tileQueue_ = -1;          // -1: the per-device choice
     int surfaceSplat_ = -1;       // -1: the per-device choice
-    bool surfaceSplatOn() const { return surfaceSplat_ >= 0 ? surfaceSplat_ != 0 : !onCpuDevice(); }
+    bool surfaceSplatOn() const; // forced, or the device's choice for this image size
     // The surface splat's tile pyramid (voxel_types.h) for this image size, and its tiles.
     glm::ivec4 splatLevels_[SPLAT_MAX_LEVELS] = {};
     int splatLevelCount_ = 0;
