@@ -37,8 +37,8 @@ uint entityVoxel(ivec3 size, int firstByte, ivec3 voxel)
 #define TRACE_VOXEL(voxel) entityVoxel(entitySize.xyz, entityData.x, voxel)
 #include "traversal_body.glsl"
 
-// Whether the world walk may jump (traceScene); the includer's compile-time choice, so walks that
-// never do carry none of its code (lavapipe, which runs every branch, measured 5% slower with it).
+// Whether the world walk may jump (traceScene); the includer's compile-time choice, so variants that
+// never do (no surface splat, the mirror pass) carry none of its code.
 #ifndef WORLD_JUMPS
 #define WORLD_JUMPS false
 #endif

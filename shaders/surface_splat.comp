@@ -62,9 +62,9 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 }
 
 // Writes the box's distance into the tiles of `level` that hold pixels of [pixelLo, pixelHi]. (Where
-// each tile's cone of rays could first meet the box, coneEntry per tile, made the bound 5% tighter at
-// the thesis camera on lavapipe and 1% at ground cameras, but the pass twice as long: an H200's frame
-// took 3.6-4.5% longer at 4K, 6.6% at 1920x1088, the per-level half-angle included.)
+// each tile's cone of rays could first meet the box, coneEntry per tile, saved 5-7% of the primary
+// rays' iterations at the thesis camera and 1% at ground cameras, but made the pass twice as long: an
+// H200's frame took 3.6-4.5% longer at 4K, 6.6% at 1920x1088, the per-level half-angle included.)
 void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, float distance)
 {
     ivec4 L = params.splatLevels[level];
