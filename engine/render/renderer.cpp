@@ -116,6 +116,21 @@ SunMapFrame sunMapFrame(glm::ivec3 size, glm::vec3 sunDirection, float texel)
     return frame;
 }
 
+StartPasses chooseStartPasses(bool cpuDevice, size_t pixels, bool entities, int forcedSplat, bool tileQueue)
+{
+    // A start pass costs a GPU a fixed 0.03-0.05 ms plus its work. On an H100 (thesis scene, primary
+    // rays, frame times with the pass) the splat paid at 1920x1088 (0.216 against 0.280 ms without a
+    // start pass, the beam pass 0.243) and 4K (0.488 against 0.843, beam 0.522) but not at 1088x720
+    // (0.195 against 0.181, beam 0.187) or 720x416 (0.161 against 0.128). lavapipe pays for work, not
+    // latency, and gains from the beam pass at every size. The splat bounds every tile's start; the
+    // beam pass then runs only for the entity lists and the tile queue.
+    StartPasses passes;
+    passes.splat = forcedSplat >= 0 ? forcedSplat != 0 : !cpuDevice && pixels >= kSplatMinimumGpuPixels;
+    bool gpuChoosesNone = forcedSplat < 0 && !entities && pixels < kSplatMinimumGpuPixels;
+    passes.beam = (!passes.splat || entities || tileQueue) && (cpuDevice || (pixels >= kBeamMinimumGpuPixels && !gpuChoosesNone));
+    return passes;
+}
+
 int Renderer::beamTileScale() const
 {
     // A beam tile holds the rays of a cone; the pass's cost goes with the number of tiles, the start it
@@ -272,12 +287,6 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
 
 void Renderer::setSurfaceSplat(bool splat) { surfaceSplat_ = splat ? 1 : 0; }
 
-bool Renderer::surfaceSplatOn() const
-{
-    if (surfaceSplat_ >= 0) return surfaceSplat_ != 0;
-    return !onCpuDevice() && size_t(width_) * size_t(height_) >= kSplatMinimumGpuPixels;
-}
-
 void Renderer::setTileQueue(bool queue)
 {
     bool was = tileQueueOn();
@@ -405,19 +414,11 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     params.cameraUp = glm::vec4(glm::vec3(basis.up * basis.tanHalfFov), 0.0f);
     params.sunDirection = glm::vec4(glm::normalize(settings.sunDirection), 0.0f);
     params.skyColor = glm::vec4(0.38f, 0.58f, 0.86f, settings.ambient);
-    // A start pass costs a GPU a fixed 0.03-0.05 ms plus its work. On an H100 (thesis scene, primary
-    // rays, frame times with the pass) the splat paid at 1920x1088 (0.216 against 0.280 ms without a
-    // start pass, the beam pass 0.243) and 4K (0.488 against 0.843, beam 0.522) but not at 1088x720
-    // (0.195 against 0.181, beam 0.187) or 720x416 (0.161 against 0.128). lavapipe pays for work, not
-    // latency, and gains from the beam pass at every size.
     bool hasEntities = entities && entities->entityCount() > 0;
-    size_t pixels = size_t(width_) * size_t(height_);
-    // The surface splat bounds every tile's start; the beam pass then runs only for the entity lists
-    // and the tile queue. A GPU left to choose runs neither for a small frame without entities.
-    bool splat = settings.useOctree && settings.beam && surfaceSplatOn();
-    bool gpuChoosesNone = surfaceSplat_ < 0 && !hasEntities && pixels < kSplatMinimumGpuPixels;
-    bool beam = settings.useOctree && settings.beam && (!splat || hasEntities || tileQueueOn()) &&
-                (onCpuDevice() || (pixels >= kBeamMinimumGpuPixels && !gpuChoosesNone));
+    StartPasses startPasses = settings.useOctree && settings.beam
+                                  ? chooseStartPasses(onCpuDevice(), size_t(width_) * size_t(height_), hasEntities, surfaceSplat_, tileQueueOn())
+                                  : StartPasses{};
+    bool splat = startPasses.splat, beam = startPasses.beam;
     int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0) |
                 (splat ? RENDER_FLAG_SPLAT : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));

@@ -32,6 +32,16 @@ struct SunMapFrame {
 };
 SunMapFrame sunMapFrame(glm::ivec3 size, glm::vec3 sunDirection, float texel);
 
+// The start passes of an octree frame (Renderer::record): the surface splat, the beam pass, both
+// (the beam for entity lists or the tile queue) or neither.
+struct StartPasses {
+    bool splat = false, beam = false;
+};
+// Which ones a frame of `pixels` runs on a CPU driver (lavapipe) or a GPU, with or without entities,
+// the splat forced on or off (forcedSplat 1, 0) or left to the device (-1), and the beam pass filling
+// the tile queue or not. A pure function, so tests check the GPUs' choices on any machine.
+StartPasses chooseStartPasses(bool cpuDevice, size_t pixels, bool entities, int forcedSplat, bool tileQueue);
+
 class Renderer {
 public:
     Renderer(gpu::Context& context, int width, int height);
@@ -151,7 +161,6 @@ private:
     int deferredMirrors_ = -1;    // -1: the per-device choice
     int tileQueue_ = -1;          // -1: the per-device choice
     int surfaceSplat_ = -1;       // -1: the per-device choice
-    bool surfaceSplatOn() const; // forced, or the device's choice for this image size
     // The surface splat's tile pyramid (voxel_types.h) for this image size, and its tiles.
     glm::ivec4 splatLevels_[SPLAT_MAX_LEVELS] = {};
     int splatLevelCount_ = 0;
