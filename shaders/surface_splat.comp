@@ -25,26 +25,35 @@
 // corner rays' slope of the camera (nearDistance), so a surface cell's box, farther than that, has
 // no such point on any pixel ray.
 //
-// One workgroup per level-0 word (a group of 4x4x4 cells), one invocation per cell; empty groups end
-// at once.
+// One workgroup per level-0 word (a group of 4x4x4 cells), one invocation per cell, in three forms
+// (kMode): listing the words that hold a surface cell of their own (an occupied cell with an empty
+// face neighbour or one outside the volume; after the voxels change), and splatting the listed words
+// (an indirect dispatch) and the words near the camera (near cells, and cells next to them, can lie
+// in words with no surface cell of their own). A word in both writes twice: atomicMin and atomicMax
+// give the same result. (Before the list, every frame ran a workgroup for each word of the world.)
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "voxel_types.h"
 
 layout(local_size_x = 64) in;
 
+layout(constant_id = 0) const int kMode = 0; // 0: list the words, 1: splat the listed words, 2: splat the words near the camera
+
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
 layout(std430, set = 0, binding = 1) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 layout(std430, set = 0, binding = 2) buffer TileStarts { uint tileStarts[]; };
+layout(std430, set = 0, binding = 3) buffer SplatWords { uint splatWords[]; }; // voxel_types.h
+layout(push_constant) uniform NearWords { ivec4 nearWordsFirst; }; // kMode 2: the first word near the camera
 
 #include "camera_ray.glsl"
 #include "occupancy.glsl"
 
-const float kMargin = 0.02; // voxels: the box's growth, well above the walk's rounding in any world size
-const float kNear = 0.5;    // voxels: the clip plane's depth in front of the camera
+const float kMargin = SPLAT_MARGIN;
+const float kNear = SPLAT_NEAR_DEPTH;
 
 // The group's word, then its face neighbours' (-x, +x, -y, +y, -z, +z; 0 outside the volume).
 shared uvec2 words[7];
+shared bool listed; // kMode 0: the word holds a surface cell of its own
 
 bool occupiedCell(ivec3 cell, ivec3 group, ivec3 cells)
 {
@@ -78,6 +87,11 @@ void main()
 {
     ivec4 L = params.occupancy.levels[0];
     ivec3 group = ivec3(gl_WorkGroupID);
+    if (kMode == 1) {
+        uint packed = splatWords[SPLAT_WORDS_FIRST + gl_WorkGroupID.x];
+        group = ivec3(packed & 1023u, (packed >> 10) & 1023u, packed >> 20);
+    }
+    if (kMode == 2) group += nearWordsFirst.xyz;
     uint index = gl_LocalInvocationIndex;
     if (index < 7u) {
         ivec3 g = group;
@@ -91,7 +105,27 @@ void main()
     ivec3 size = params.octree.volume.xyz;
     ivec3 cells = (size + 3) >> 2;
     ivec3 cell = group * 4 + ivec3(index & 3u, (index >> 2) & 3u, index >> 4);
-    if (!occupancyBit(words[0], cell)) return;
+    bool occupied = occupancyBit(words[0], cell);
+    if (kMode == 0) {
+        // A surface cell of its own: occupied, with an empty face neighbour or one outside.
+        bool surface = false;
+        for (int axis = 0; axis < 3; ++axis)
+            for (int side = -1; side <= 1; side += 2) {
+                ivec3 next = cell;
+                next[axis] += side;
+                surface = surface || !occupiedCell(next, group, cells);
+            }
+        listed = false;
+        barrier();
+        if (occupied && surface) listed = true;
+        barrier();
+        if (index == 0u && listed) {
+            uint slot = atomicAdd(splatWords[0], 1u);
+            splatWords[SPLAT_WORDS_FIRST + slot] = uint(group.x) | uint(group.y) << 10 | uint(group.z) << 20;
+        }
+        return;
+    }
+    if (!occupied) return;
 
     vec3 o = params.cameraPosition.xyz;
     vec3 lo = vec3(cell * 4) - kMargin, hi = vec3(min(cell * 4 + 4, size)) + kMargin;

@@ -400,6 +400,43 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
     }
     EXPECT_LE(double(tally.bad), 0.0005 * double(tally.pixels)) << tally.bad << " of " << tally.pixels;
     EXPECT_LT(tally.stepsWith * 5, tally.stepsWithout * 4);
+    // A solid block wider than an occupancy word around it: the words in its middle hold no surface
+    // cell, so the splat's word list leaves them out, and a camera inside one (in the middle, and where
+    // four words meet) must still find the near cells around it; so must one in a blind tunnel that
+    // looks across a word boundary, where the cell after the near ones lies in the next word. (Their
+    // rays hit at once or within the tunnel either way, so they stay out of the step count above.)
+    {
+        StartProofTally blockTally;
+        VoxelVolume volume({64, 64, 64});
+        for (int z = 8; z < 56; ++z)
+            for (int y = 8; y < 56; ++y)
+                for (int x = 8; x < 56; ++x) volume.set({x, y, z}, 2);
+        for (int x = 20; x < 45; ++x)
+            for (int y = 26; y < 28; ++y)
+                for (int z = 26; z < 28; ++z) volume.set({x, y, z}, 0);
+        GpuWorld world(context(), {volume.size(), 8, false});
+        world.upload(volume);
+        world.uploadPalette(palette);
+        const glm::vec3 tunnel(29.6f, 27.0f, 27.0f);
+        for (glm::vec3 eye : {glm::vec3(24.3f, 23.9f, 24.1f), glm::vec3(32.2f, 31.9f, 24.0f), tunnel}) {
+            Camera camera;
+            camera.position = eye;
+            camera.lookAt = eye + (eye == tunnel ? glm::vec3(1.0f, 0.05f * (u(rng) - 0.5), 0.05f * (u(rng) - 0.5))
+                                                 : glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+            RenderSettings s;
+            s.width = 88;
+            s.height = 56;
+            s.shadows = false;
+            Renderer& splat = renderer(88, 56, true, 1);
+            splat.render(world, camera, s);
+            GpuDepth with{splat.readDepth(), splat.readHeat()};
+            s.beam = false;
+            Renderer& plain = renderer(88, 56, false, 1);
+            plain.render(world, camera, s);
+            GpuDepth without{plain.readDepth(), plain.readHeat()};
+            blockTally.add(with, without, referenceDepth(volume, camera, 88, 56), true, "solid block camera");
+        }
+    }
 }
 
 // The tile queue (lavapipe's default) sends the tiles the beam pass proved to see only sky to the sky
@@ -522,7 +559,8 @@ TEST_F(GpuTest, EditsBetweenFramesShowOnTheNextFrame)
     world.uploadPalette(Palette{});
     GpuEditor editor(context(), world);
     const int w = 80, h = 56;
-    // The device's start pass and the surface splat (GPUs'), which rereads the occupancy every frame.
+    // The device's start pass and the surface splat (GPUs'), whose list of words with surface cells
+    // follows the edits.
     Renderer renderer(context(), w, h), splat(context(), w, h);
     splat.setSurfaceSplat(true);
     RenderSettings s;

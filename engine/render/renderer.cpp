@@ -266,10 +266,18 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     splatNearEnd_ = splatTiles;
     tileStarts_ = gpu::Buffer(context, {size_t(splatTiles + 1) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                         gpu::MemoryUsage::DeviceLocal, "surface splat tile starts"});
-    splat_ = gpu::ComputePipeline(context, {spirv_surface_splat,
-                                            {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                                            0,
-                                            "surface splat"});
+    // The splat's three forms (surface_splat.comp's kMode) share one set layout, so one set serves all.
+    auto splatDesc = [](uint32_t mode, const char* name) {
+        return gpu::PipelineDesc{spirv_surface_splat,
+                                 {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                  VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                 sizeof(glm::ivec4),
+                                 name,
+                                 {mode}};
+    };
+    splatList_ = gpu::ComputePipeline(context, splatDesc(0, "surface splat word list"));
+    splat_ = gpu::ComputePipeline(context, splatDesc(1, "surface splat"));
+    splatNear_ = gpu::ComputePipeline(context, splatDesc(2, "surface splat near the camera"));
 
     beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
     beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
@@ -349,8 +357,13 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
     bound.set.bind(17, mirrorRecords_.handle() != VK_NULL_HANDLE ? mirrorRecords_ : noEntities_);
     bound.set.bind(18, tileQueueBuffer_);
     bound.set.bind(19, tileStarts_);
+    glm::ivec3 splatWordDims = world.occupancyLayout().wordDims(0);
+    bound.splatWords = gpu::Buffer(context_, {(SPLAT_WORDS_FIRST + size_t(splatWordDims.x) * size_t(splatWordDims.y) * size_t(splatWordDims.z)) * sizeof(uint32_t),
+                                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                                  VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                              gpu::MemoryUsage::DeviceLocal, "surface splat words"});
     bound.splatSet = gpu::DescriptorSet(context_, splat_);
-    bound.splatSet.bind(0, params_).bind(1, world.occupancyWords()).bind(2, tileStarts_);
+    bound.splatSet.bind(0, params_).bind(1, world.occupancyWords()).bind(2, tileStarts_).bind(3, bound.splatWords);
 
     // Scratch of the rebuilds (the beam pyramid's occupancy rows, then the sun map's full cells): each
     // build writes and reads it within the frame's rebuild passes, so one buffer serves both.
@@ -398,7 +411,7 @@ size_t Renderer::worldStructureBytes(const GpuWorld& world) const
 {
     for (const auto& bound : sets_)
         if (bound.world == world.serial())
-            return size_t(bound.pyramidBits.size() + bound.buildScratch.size() + bound.sunHeights.size());
+            return size_t(bound.pyramidBits.size() + bound.buildScratch.size() + bound.sunHeights.size() + bound.splatWords.size());
     return 0;
 }
 
@@ -467,6 +480,22 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         vkCmdDispatch(cmd, wordGroups, 1, 1);
         gpu::computeBarrier(cmd);
     }
+    if (splat && sets.splatWordsVersion != world.version()) {
+        // The splat's list of words with a surface cell; the previous frame's splat read it.
+        sets.splatWordsVersion = world.version();
+        lastRebuilt_ = true;
+        const uint32_t header[SPLAT_WORDS_FIRST] = {0u, 1u, 1u, 0u};
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
+                             nullptr, 0, nullptr, 0, nullptr);
+        vkCmdUpdateBuffer(cmd, sets.splatWords.handle(), 0, sizeof(header), header);
+        gpu::computeBarrier(cmd);
+        splatList_.bind(cmd, sets.splatSet.handle());
+        const glm::ivec4 noNearWords(0); // the push constant is kMode 2's; every form declares it
+        splatList_.pushConstants(cmd, &noNearWords, sizeof(noNearWords));
+        glm::ivec3 words0 = world.occupancyLayout().wordDims(0);
+        vkCmdDispatch(cmd, uint32_t(words0.x), uint32_t(words0.y), uint32_t(words0.z));
+        gpu::indirectBarrier(cmd);
+    }
     glm::vec3 sunDirection(params.sunDirection);
     if (sunMap && (sets.sunVersion != world.version() || sets.sunDirection != sunDirection)) {
         sets.sunVersion = world.version();
@@ -500,8 +529,25 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), sizeof(uint32_t), 0u);
         gpu::computeBarrier(cmd);
         splat_.bind(cmd, sets.splatSet.handle());
+        const glm::ivec4 noNearWords(0);
+        splat_.pushConstants(cmd, &noNearWords, sizeof(noNearWords));
+        vkCmdDispatchIndirect(cmd, sets.splatWords.handle(), 0);
+        // The words whose cells may be near the camera or next to a near cell (surface_splat.comp):
+        // within the near distance of it, plus a cell and the margins.
+        glm::vec3 right(params.cameraRight), up(params.cameraUp), eye(params.cameraPosition);
+        float reach = float(SPLAT_NEAR_DEPTH) * std::sqrt(1.0f + glm::dot(right, right) + glm::dot(up, up)) + 4.0f + 4.0f * float(SPLAT_MARGIN) + 1.0f;
         glm::ivec3 words0 = world.occupancyLayout().wordDims(0);
-        vkCmdDispatch(cmd, uint32_t(words0.x), uint32_t(words0.y), uint32_t(words0.z));
+        // (Clamped as floats first: a far camera's word coordinates need not fit an int.)
+        glm::vec3 limit = glm::vec3(words0);
+        glm::ivec3 first = glm::ivec3(glm::clamp(glm::floor((eye - reach) / 16.0f), glm::vec3(0.0f), limit));
+        glm::ivec3 last = glm::ivec3(glm::clamp(glm::floor((eye + reach) / 16.0f), glm::vec3(-1.0f), limit - 1.0f));
+        if (glm::all(glm::lessThanEqual(first, last))) {
+            splatNear_.bind(cmd, sets.splatSet.handle());
+            glm::ivec4 push(first, 0);
+            splatNear_.pushConstants(cmd, &push, sizeof(push));
+            glm::ivec3 count = last - first + 1;
+            vkCmdDispatch(cmd, uint32_t(count.x), uint32_t(count.y), uint32_t(count.z));
+        }
         gpu::computeBarrier(cmd);
     }
     bool queued = beam && tileQueueOn();

@@ -171,7 +171,7 @@ private:
     // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
     bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
     std::deque<RaycastVariant> variants_; // a deque: lastVariant_ points into it while variants are added
-    gpu::ComputePipeline raycast_, median_, splat_, beamOccupancy_, beamDilation_, sunFull_, sunHeights_, sunEntities_;
+    gpu::ComputePipeline raycast_, median_, splatList_, splat_, splatNear_, beamOccupancy_, beamDilation_, sunFull_, sunHeights_, sunEntities_;
     gpu::ComputePipeline beam_[2]; // without, with the per-tile entity lists
     gpu::DescriptorSet medianSet_;
     // Descriptor sets per (world, current volume image, entity pool), keyed by the world's and the
@@ -196,6 +196,9 @@ private:
         gpu::Buffer sunHeights;
         gpu::DescriptorSet sunSet;
         uint64_t sunVersion = 0;
+        // The surface splat's words with a surface cell (voxel_types.h) and the version they are of.
+        gpu::Buffer splatWords;
+        uint64_t splatWordsVersion = 0;
         glm::vec3 sunDirection{0.0f}; // (a new texel edge drops the sets, see setSunMapTexel)
     };
     std::vector<BoundSet> sets_;

@@ -75,6 +75,13 @@
  * tileStarts[splat.y] holds the near end (float bits, atomicMax, 0: none): how far the boxes of the
  * occupied cells next to the camera reach, cells that write no bound; rays walk from the camera to
  * it before they jump to their bound. */
+/* The surface splat's work list (rebuilt when the voxels change): x = the number of level-0 words
+ * with a surface cell, y = z = 1 (an indirect dispatch), w unused; from SPLAT_WORDS_FIRST one uint per
+ * such word, its coordinates x | y << 10 | z << 20. Words near the camera go to a second dispatch of
+ * their own each frame (near cells are the camera's). */
+#define SPLAT_WORDS_FIRST 4
+#define SPLAT_NEAR_DEPTH 0.5 /* voxels: the clip plane's depth in front of the camera */
+#define SPLAT_MARGIN 0.02    /* voxels: a cell box's growth, well above the walk's rounding in any world size */
 #define SPLAT_TILE_SHIFT_X 3
 #define SPLAT_TILE_SHIFT_Y 2
 #define SPLAT_LEVEL_SPAN 16
