@@ -358,6 +358,8 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
     bound.set.bind(18, tileQueueBuffer_);
     bound.set.bind(19, tileStarts_);
     glm::ivec3 splatWordDims = world.occupancyLayout().wordDims(0);
+    // The list packs a word's coordinates into 10 bits each (voxel_types.h): 16,384 voxels a side.
+    require(glm::all(glm::lessThanEqual(splatWordDims, glm::ivec3(1024))), "render: world wider than 16384 voxels for the surface splat's word list");
     bound.splatWords = gpu::Buffer(context_, {(SPLAT_WORDS_FIRST + size_t(splatWordDims.x) * size_t(splatWordDims.y) * size_t(splatWordDims.z)) * sizeof(uint32_t),
                                               VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT,
