@@ -220,7 +220,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             size_t bytes = renderer.worldStructureBytes(gpuWorld);
             rows.push_back({"memory", "renderer structures overhead", 100.0 * double(bytes) / double(volumeBytes), "%",
                             concat(n, "^3 world, ", bytes, " bytes: beam pyramid, sun height map (", renderer.sunMapTexel(),
-                                   "-voxel texels), build scratch")});
+                                   "-voxel texels), build scratch, surface splat word list")});
         }
         if (size != sizes.back()) continue;
         // What a frame after an edit pays on top: the structures derived from the voxels and counts

@@ -117,7 +117,8 @@ public:
     glm::uvec2 readTileQueueCounts() const;
 
     // Device bytes of what the renderer derives from a world it has drawn (beam pyramid, sun height
-    // map, their build scratch); per-image buffers and entity lists not included.
+    // map, their build scratch, the surface splat's word list); per-image buffers and entity lists
+    // not included.
     size_t worldStructureBytes(const GpuWorld& world) const;
 
     // Driver statistics of the raycast variant the last frame used (see gpu::ContextDesc).
