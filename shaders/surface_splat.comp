@@ -53,7 +53,7 @@ const float kNear = SPLAT_NEAR_DEPTH;
 
 // The group's word, then its face neighbours' (-x, +x, -y, +y, -z, +z; 0 outside the volume).
 shared uvec2 words[7];
-shared bool listed; // kMode 0: the word holds a surface cell of its own
+shared uint listed; // kMode 0: nonzero when the word holds a surface cell of its own
 
 bool occupiedCell(ivec3 cell, ivec3 group, ivec3 cells)
 {
@@ -115,11 +115,11 @@ void main()
                 next[axis] += side;
                 surface = surface || !occupiedCell(next, group, cells);
             }
-        listed = false;
+        if (index == 0u) listed = 0u;
         barrier();
-        if (occupied && surface) listed = true;
+        if (occupied && surface) atomicOr(listed, 1u); // an atomic: plain stores of many lanes would race
         barrier();
-        if (index == 0u && listed) {
+        if (index == 0u && listed != 0u) {
             uint slot = atomicAdd(splatWords[0], 1u);
             splatWords[SPLAT_WORDS_FIRST + slot] = uint(group.x) | uint(group.y) << 10 | uint(group.z) << 20;
         }
