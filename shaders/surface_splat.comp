@@ -63,6 +63,18 @@ bool occupiedCell(ivec3 cell, ivec3 group, ivec3 cells)
     return occupancyBit(words[side], cell);
 }
 
+// Whether one of the cell's six face neighbours is empty or outside the volume.
+bool hasFreeFaceNeighbour(ivec3 cell, ivec3 group, ivec3 cells)
+{
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = -1; side <= 1; side += 2) {
+            ivec3 next = cell;
+            next[axis] += side;
+            if (!occupiedCell(next, group, cells)) return true;
+        }
+    return false;
+}
+
 // Grows the rectangle [lo, hi] of image-plane coordinates (u, v, as in pixelDirection) by a point.
 void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 {
@@ -108,16 +120,9 @@ void main()
     bool occupied = occupancyBit(words[0], cell);
     if (kMode == 0) {
         // A surface cell of its own: occupied, with an empty face neighbour or one outside.
-        bool surface = false;
-        for (int axis = 0; axis < 3; ++axis)
-            for (int side = -1; side <= 1; side += 2) {
-                ivec3 next = cell;
-                next[axis] += side;
-                surface = surface || !occupiedCell(next, group, cells);
-            }
         if (index == 0u) listed = 0u;
         barrier();
-        if (occupied && surface) atomicOr(listed, 1u); // an atomic: plain stores of many lanes would race
+        if (occupied && hasFreeFaceNeighbour(cell, group, cells)) atomicOr(listed, 1u); // an atomic: plain stores of many lanes would race
         barrier();
         if (index == 0u && listed != 0u) {
             uint slot = atomicAdd(splatWords[0], 1u);
@@ -143,18 +148,15 @@ void main()
     // Past the near end a ray's first hit lies in a cell that is not near. Going back along the walk
     // from it, the first cell of its run of occupied cells that are not near follows an empty cell, a
     // near one or the outside: such cells are the ones that write.
-    bool surface = false;
-    for (int axis = 0; axis < 3; ++axis)
-        for (int side = -1; side <= 1; side += 2) {
-            ivec3 next = cell;
-            next[axis] += side;
-            bool nearNext = false;
-            if (distance < nearDistance + 4.0 + 2.0 * kMargin) {
+    bool surface = hasFreeFaceNeighbour(cell, group, cells);
+    if (!surface && distance < nearDistance + 4.0 + 2.0 * kMargin)
+        for (int axis = 0; axis < 3; ++axis)
+            for (int side = -1; side <= 1; side += 2) {
+                ivec3 next = cell;
+                next[axis] += side;
                 vec3 nextLo = vec3(next * 4) - kMargin, nextHi = vec3(min(next * 4 + 4, size)) + kMargin;
-                nearNext = length(max(max(nextLo - o, o - nextHi), vec3(0.0))) < nearDistance;
+                surface = surface || length(max(max(nextLo - o, o - nextHi), vec3(0.0))) < nearDistance;
             }
-            surface = surface || !occupiedCell(next, group, cells) || nearNext;
-        }
     if (!surface) return;
 
     // Corners in camera space: (u, v) scaled by depth, and depth; u, v as in pixelDirection.

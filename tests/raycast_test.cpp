@@ -351,6 +351,24 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
         }
         return *r;
     };
+    // One camera's frame with the splat against the frame walked from the camera and the reference.
+    auto compare = [&](StartProofTally& into, GpuWorld& world, const VoxelVolume& volume, const Camera& camera, int w, int h, int walk,
+                       const std::string& where) {
+        RenderSettings s;
+        s.width = w;
+        s.height = h;
+        s.shadows = false;
+        Renderer& splat = renderer(w, h, true, walk);
+        splat.render(world, camera, s);
+        GpuDepth with{splat.readDepth(), splat.readHeat()};
+        s.beam = false;
+        Renderer& plain = renderer(w, h, false, walk);
+        plain.render(world, camera, s);
+        GpuDepth without{plain.readDepth(), plain.readHeat()};
+        // Lazy climbs may take the other of two touching cells on rays along voxel faces (see
+        // DepthMatchesCpuReferenceOnRandomScenes): that walk answers to the reference alone.
+        into.add(with, without, referenceDepth(volume, camera, w, h), walk != 2, where);
+    };
     for (int scene = 0; scene < 6; ++scene) {
         glm::ivec3 size(38 + scene * 9, 34 + scene * 7, 42 + scene * 5);
         VoxelVolume volume = scene % 2 == 0 ? randomScene(rng, size) : VoxelVolume(size);
@@ -382,20 +400,7 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
                 camera.lookAt = camera.position + glm::vec3(1.0f, 0.1f * (u(rng) - 0.5), 0.1f * (u(rng) - 0.5));
             }
             int w = cam == 2 ? 40 : 88, h = cam == 2 ? 30 : 56; // partial tiles at the right and bottom edges
-            RenderSettings s;
-            s.width = w;
-            s.height = h;
-            s.shadows = false;
-            Renderer& splat = renderer(w, h, true, walk);
-            splat.render(world, camera, s);
-            GpuDepth with{splat.readDepth(), splat.readHeat()};
-            s.beam = false;
-            Renderer& plain = renderer(w, h, false, walk);
-            plain.render(world, camera, s);
-            GpuDepth without{plain.readDepth(), plain.readHeat()};
-            // Lazy climbs may take the other of two touching cells on rays along voxel faces (see
-            // DepthMatchesCpuReferenceOnRandomScenes): that walk answers to the reference alone.
-            tally.add(with, without, referenceDepth(volume, camera, w, h), walk != 2, "scene " + std::to_string(scene) + " camera " + std::to_string(cam));
+            compare(tally, world, volume, camera, w, h, walk, "scene " + std::to_string(scene) + " camera " + std::to_string(cam));
         }
     }
     EXPECT_LE(double(tally.bad), 0.0005 * double(tally.pixels)) << tally.bad << " of " << tally.pixels;
@@ -423,18 +428,7 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
             camera.position = eye;
             camera.lookAt = eye + (eye == tunnel ? glm::vec3(1.0f, 0.05f * (u(rng) - 0.5), 0.05f * (u(rng) - 0.5))
                                                  : glm::vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
-            RenderSettings s;
-            s.width = 88;
-            s.height = 56;
-            s.shadows = false;
-            Renderer& splat = renderer(88, 56, true, 1);
-            splat.render(world, camera, s);
-            GpuDepth with{splat.readDepth(), splat.readHeat()};
-            s.beam = false;
-            Renderer& plain = renderer(88, 56, false, 1);
-            plain.render(world, camera, s);
-            GpuDepth without{plain.readDepth(), plain.readHeat()};
-            blockTally.add(with, without, referenceDepth(volume, camera, 88, 56), true, "solid block camera");
+            compare(blockTally, world, volume, camera, 88, 56, 1, "solid block camera");
         }
     }
 }
