@@ -57,16 +57,6 @@ vec3 entityToWorldDirection(int entity, vec3 d)
                 dot(entities[entity].localToWorld[2].xyz, d));
 }
 
-// Distance at which the ray enters the box (0 from inside it), kHuge when it misses.
-float boxEntry(vec3 o, vec3 invD, vec3 lo, vec3 hi)
-{
-    vec3 t0 = (lo - o) * invD, t1 = (hi - o) * invD;
-    vec3 tn = min(t0, t1), tf = max(t0, t1);
-    float a = max(max(tn.x, tn.y), max(tn.z, 0.0));
-    float b = min(min(tf.x, tf.y), tf.z);
-    return a <= b ? a : kHuge;
-}
-
 // Whether the DDA can find a hit closer than tBest in the local box [0, size]. The same clip, in the
 // same float operations, as the DDA's own (traversal_body.glsl), so rejecting here changes no
 // result; it only saves fetching the rest of the record for rays that pass the world box but miss

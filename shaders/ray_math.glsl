@@ -17,6 +17,16 @@ void rayToEntity(vec4 row0, vec4 row1, vec4 row2, vec3 o, vec3 d, out vec3 local
     localD = vec3(dot(row0.xyz, d), dot(row1.xyz, d), dot(row2.xyz, d));
 }
 
+// Where the ray from o with direction d (invD = safeInverse(d)) enters the box [lo, hi] (0 from
+// inside it), kHuge if it misses it.
+float boxEntry(vec3 o, vec3 invD, vec3 lo, vec3 hi)
+{
+    vec3 t0 = (lo - o) * invD, t1 = (hi - o) * invD;
+    vec3 tn = min(t0, t1), tf = max(t0, t1);
+    float entry = max(max(tn.x, tn.y), max(tn.z, 0.0));
+    return entry <= min(min(tf.x, tf.y), tf.z) ? entry : kHuge;
+}
+
 // Where a cone of rays from o around unit axis d (invD = safeInverse(d)), half-angle theta, can first
 // meet the box [lo, hi], kHuge if it cannot. A point p of the box inside the cone lies within
 // |p - o| tan(theta) of the axis, so the axis passes through the box grown by that much, and it
@@ -26,9 +36,6 @@ float coneEntry(vec3 o, vec3 invD, float tanTheta, vec3 lo, vec3 hi)
 {
     vec3 farCorner = max(abs(lo - o), abs(hi - o));
     float grow = length(farCorner) * tanTheta + 0.01;
-    vec3 t0 = (lo - grow - o) * invD, t1 = (hi + grow - o) * invD;
-    vec3 tn = min(t0, t1), tf = max(t0, t1);
-    float entry = max(max(tn.x, tn.y), max(tn.z, 0.0));
-    return entry <= min(min(tf.x, tf.y), tf.z) ? entry : kHuge;
+    return boxEntry(o, invD, lo - grow, hi + grow);
 }
 

@@ -79,6 +79,7 @@ layout(std430, set = 0, binding = 17) buffer MirrorRecords { uvec4 mirrorRecords
 layout(std430, set = 0, binding = 18) readonly buffer TileQueue { uint tileQueue[]; };
 layout(std430, set = 0, binding = 19) readonly buffer TileStarts { uint tileStarts[]; }; // surface splat (voxel_types.h)
 layout(set = 0, binding = 20) uniform texture2D splatDepth; // surface raster: SPLAT_NEAR_DEPTH / z, 0 where nothing was drawn
+layout(std430, set = 0, binding = 21) readonly buffer SplatWords { uint splatWords[]; }; // surface splat (voxel_types.h)
 
 #define OCTREE params.octree
 #define OCCUPANCY params.occupancy
@@ -96,9 +97,11 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 #include "world_traversal.glsl"
 #include "camera_ray.glsl"
 #include "entity_traversal.glsl"
+#include "splat_boxes.glsl"
 
 // The surface splat's bound for the pixel's ray d: from the raster's depth, the distance along d to
-// the depth z it holds; else the smallest start of its tiles at every level.
+// the depth z it holds; else the smallest start of its tiles at every level and the ray's entry into
+// each surface box listed in its level-0 tile's bin (voxel_types.h).
 float splatStart(ivec2 pixel, vec3 d)
 {
     if (kSplatRaster != 0) {
@@ -111,7 +114,29 @@ float splatStart(ivec2 pixel, vec3 d)
         ivec2 tile = pixel >> splatTileShift(level);
         bound = min(bound, tileStarts[L.z + tile.y * L.x + tile.x]);
     }
-    return uintBitsToFloat(bound);
+    float start = uintBitsToFloat(bound);
+    uint capacity = uint(params.splat.w);
+    if (capacity == 0u) return start;
+    // The bin is the warp's tile, so its loads are the same for every lane. Its slots hold the
+    // nearest boxes first (64 bits each, the reference low): the first box no nearer than the bound
+    // so far ends the search, as every later one is at least as far.
+    ivec4 L = params.splatLevels[0];
+    ivec2 tile = pixel >> splatTileShift(0);
+    uint slots = 2u * (splatBinsFirst() + uint(tile.y * L.x + tile.x) * capacity);
+    vec3 o = params.cameraPosition.xyz, invD = safeInverse(d);
+    for (uint k = 0u; k < capacity; ++k) {
+        uint distanceBits = tileStarts[slots + 2u * k + 1u];
+        if (distanceBits == ~0u || uintBitsToFloat(distanceBits) >= start) break;
+        uint reference = tileStarts[slots + 2u * k], slot = reference >> 6, cellIndex = reference & 63u;
+        uint word = splatWords[SPLAT_WORDS_FIRST + slot];
+        ivec3 cell = ivec3(word & 1023u, (word >> 10) & 1023u, word >> 20) * 4 + ivec3(cellIndex & 3u, (cellIndex >> 2) & 3u, cellIndex >> 4);
+        ivec3 boxLo, boxHi;
+        unpackSplatBox(splatBox(slot, cellIndex, true), boxLo, boxHi);
+        // Grown as the splat grows its boxes: more than the walk's rounding.
+        float entry = boxEntry(o, invD, vec3(cell * 4 + boxLo) - SPLAT_MARGIN, vec3(cell * 4 + boxHi + 1) + SPLAT_MARGIN);
+        if (entry < kHuge) start = min(start, entry);
+    }
+    return start;
 }
 
 // The colour image's encoding of a pixel's light (gamma 2.2): every pixel, traced or filled as sky,

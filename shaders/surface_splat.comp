@@ -12,7 +12,11 @@
 // camera (atomicMin) into every tile of the tile pyramid (voxel_types.h) that its projection may
 // cover, at the finest level where that is at most SPLAT_LEVEL_SPAN tiles a side. No ray of a tile
 // meets a solid voxel past the near end and nearer than the smallest value its tiles at all levels
-// hold; +inf: it meets none there.
+// hold; +inf: it meets none there. At level 0 a box goes into each tile's bin instead, which keeps
+// the tile's nearest boxes (voxel_types.h); only those past its capacity write the tile, and the
+// raycast bounds each ray by its exact entry into the boxes of its bin besides. (Thesis camera at 4K,
+// the GPUs' walk: 2.97 iterations per pixel with 8 boxes a bin, 3.12 with 4, 4.93 with none; the
+// first boxes to come instead of the nearest: 3.58 with 8.)
 // (Writing the near cells' distances into every tile instead, as this pass first did, gave nothing
 // for a camera a few voxels above the ground: its cell's box holds the camera. With the near end,
 // lavapipe's count for ground cameras on a terrain: 12-18% fewer iterations; the bench's camera 1.5
@@ -36,6 +40,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
 #include "voxel_types.h"
 
 layout(local_size_x = 64) in;
@@ -45,6 +51,7 @@ layout(constant_id = 0) const int kMode = 0; // 0: list the words, 1: splat the 
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
 layout(std430, set = 0, binding = 1) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 layout(std430, set = 0, binding = 2) buffer TileStarts { uint tileStarts[]; };
+layout(std430, set = 0, binding = 2) buffer TileBins { uint64_t tileBins[]; }; // the same buffer, for the bins
 layout(std430, set = 0, binding = 3) buffer SplatWords { uint splatWords[]; }; // voxel_types.h
 layout(set = 0, binding = 4) uniform utexture3D worldVolume; // kMode 0
 layout(push_constant) uniform NearWords { ivec4 nearWordsFirst; }; // kMode 2: the first word near the camera
@@ -116,13 +123,114 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 // each tile's cone of rays could first meet the box, coneEntry per tile, saved 5-7% of the primary
 // rays' iterations at the thesis camera and 1% at ground cameras, but made the pass twice as long: an
 // H200's frame took 3.6-4.5% longer at 4K, 6.6% at 1920x1088, the per-level half-angle included.)
-void writeTiles(int level, ivec2 pixelLo, ivec2 pixelHi, float distance)
+// Writes a box's distance into tile `at` of `level`. At level 0 with bins (voxel_types.h) the box
+// lists `reference` in the tile's bin instead while the bin has room: the raycast takes each ray's
+// exact entry into the listed boxes.
+void writeTile(int level, ivec2 at, float distance, uint reference)
 {
     ivec4 L = params.splatLevels[level];
+    uint tile = uint(at.y * L.x + at.x);
+    // (A key holds 26 bits of the box's list slot; a word listed later than that writes its tiles.)
+    uint capacity = level == 0 && gl_WorkGroupID.x < (1u << 26) ? uint(params.splat.w) : 0u;
+    if (capacity > 0u) {
+        // An insertion through the bin's slots, nearest first: each slot keeps the smaller of what
+        // it holds and what comes, and the larger goes on, so the slots end up holding the bin's
+        // nearest boxes in order whatever order the boxes come in; what passes the last slot writes
+        // its distance into the tile.
+        uint first = splatBinsFirst() + tile * capacity;
+        uint64_t key = packUint2x32(uvec2(reference, floatBitsToUint(distance)));
+        for (uint k = 0u; k < capacity; ++k) {
+            uint64_t held = atomicMin(tileBins[first + k], key);
+            if (held == ~0ul) return; // the slot was empty
+            key = max(key, held);
+        }
+        distance = uintBitsToFloat(unpackUint2x32(key).y);
+    }
+    atomicMin(tileStarts[L.z + tile], floatBitsToUint(distance));
+}
+
+// kMode 1: the tiles each cell of the group writes, a rectangle [rect.xy, rect.zw] of its level's
+// tiles, and the running sum of their counts over the cells (inclusive), so that the group spreads
+// the writes over all its invocations (a near box spans many tiles, most cells of a word none).
+shared ivec4 cellRect[64];
+shared int cellLevel[64];
+shared float cellDistance[64];
+shared uint tilesThrough[64];
+
+// An occupied cell's part of the splat: a near cell's reach into the near end (then false); else the
+// level, the rectangle of its tiles and the distance its surface box writes there (false: none).
+bool cellTiles(ivec3 cell, uint index, out int level, out ivec4 rect, out float distance)
+{
+    level = 0;
+    rect = ivec4(0, 0, -1, -1);
+    distance = 0.0;
+    vec3 o = params.cameraPosition.xyz;
+    int levels = params.splat.x;
+    ivec2 image = params.image.xy;
+    vec3 forward = params.cameraForward.xyz, right = params.cameraRight.xyz, up = params.cameraUp.xyz;
+    // Occupied cells this near the camera, with a surface voxel or not, write no bound: the ray walks
+    // from the camera past the farthest point of their boxes (the near end), then jumps to its bound.
+    // The test takes a little more slack than surface_raster.vert's, so that every cell the raster
+    // leaves out is near here.
+    vec3 cellLo, cellHi;
+    splatCellBox(cell, cellLo, cellHi);
+    float grow = splatGrowth(cellLo, cellHi);
+    if (splatNearCell(cellLo, cellHi, grow, 2e-4)) {
+        vec3 nearLo = cellLo - grow, nearHi = cellHi + grow;
+        atomicMax(tileStarts[params.splat.y], floatBitsToUint(length(max(o - nearLo, nearHi - o))));
+        return false;
+    }
+    if (kMode == 2) return false; // its listed word writes its bound
+    // The rest write their surface box's distance into the tiles. (A box inside the cell's is no
+    // nearer than the near distance either, so the clip argument below holds for it.)
+    uint box = splatBox(gl_WorkGroupID.x, index, true);
+    if (box == 0u) return false;
+    ivec3 boxLo, boxHi;
+    unpackSplatBox(box, boxLo, boxHi);
+    vec3 lo = vec3(cell * 4 + boxLo) - kMargin, hi = vec3(cell * 4 + boxHi + 1) + kMargin;
+    distance = length(max(max(lo - o, o - hi), vec3(0.0)));
+
+    // Corners in camera space: (u, v) scaled by depth, and depth; u, v as in pixelDirection.
+    vec3 corner[8];
+    vec3 rightScale = right / dot(right, right), upScale = up / dot(up, up);
+    for (int k = 0; k < 8; ++k) {
+        vec3 q = vec3((k & 1) != 0 ? hi.x : lo.x, (k & 2) != 0 ? hi.y : lo.y, (k & 4) != 0 ? hi.z : lo.z) - o;
+        corner[k] = vec3(dot(q, rightScale), dot(q, upScale), dot(q, forward));
+    }
+    vec2 uvLo = vec2(1e30), uvHi = vec2(-1e30);
+    for (int k = 0; k < 8; ++k)
+        if (corner[k].z >= kNear) include(corner[k].xy / corner[k].z, uvLo, uvHi);
+    // Where edges cross the clip plane (the box's part in front of it is the convex hull of its
+    // corners there and these points).
+    for (int k = 0; k < 8; ++k)
+        for (int bit = 1; bit < 8; bit <<= 1) {
+            int j = k | bit;
+            if (j == k) continue;
+            float za = corner[k].z, zb = corner[j].z;
+            if ((za < kNear) == (zb < kNear)) continue;
+            vec3 p = mix(corner[k], corner[j], (kNear - za) / (zb - za));
+            include(p.xy / kNear, uvLo, uvHi);
+        }
+    if (uvLo.x > uvHi.x) return false; // all behind the clip plane
+
+    // Pixel centres: u = (x + 0.5) / W * 2 - 1, v = 1 - (y + 0.5) / H * 2; one pixel more each side.
+    vec2 limit = vec2(image) + 2.0;
+    vec2 xRange = clamp((vec2(uvLo.x, uvHi.x) + 1.0) * 0.5 * float(image.x) - 0.5, vec2(-2.0), vec2(limit.x));
+    vec2 yRange = clamp((1.0 - vec2(uvHi.y, uvLo.y)) * 0.5 * float(image.y) - 0.5, vec2(-2.0), vec2(limit.y));
+    ivec2 pixelLo = ivec2(floor(vec2(xRange.x, yRange.x))) - 1, pixelHi = ivec2(ceil(vec2(xRange.y, yRange.y))) + 1;
+    if (any(lessThan(pixelHi, ivec2(0))) || any(greaterThanEqual(pixelLo, image))) return false;
+    pixelLo = max(pixelLo, ivec2(0));
+    pixelHi = min(pixelHi, image - 1);
+
+    level = 0;
+    for (; level + 1 < levels; ++level) {
+        ivec2 shift = splatTileShift(level);
+        ivec2 span = (pixelHi >> shift) - (pixelLo >> shift);
+        if (all(lessThan(span, ivec2(SPLAT_LEVEL_SPAN)))) break;
+    }
     ivec2 shift = splatTileShift(level);
-    ivec2 a = pixelLo >> shift, b = min(pixelHi >> shift, L.xy - 1);
-    for (int y = a.y; y <= b.y; ++y)
-        for (int x = a.x; x <= b.x; ++x) atomicMin(tileStarts[L.z + y * L.x + x], floatBitsToUint(distance));
+    rect = ivec4(pixelLo >> shift, min(pixelHi >> shift, params.splatLevels[level].xy - 1));
+    return true;
 }
 
 void main()
@@ -179,71 +287,37 @@ void main()
         if (slot < uint(params.splat.z) && index < 32u) splatWords[boxesFirst + slot * 32u + index] = boxes[2u * index] | boxes[2u * index + 1u] << 16;
         return;
     }
-    if (!occupied) return;
-
-    vec3 o = params.cameraPosition.xyz;
-    int levels = params.splat.x;
-    ivec2 image = params.image.xy;
-    vec3 forward = params.cameraForward.xyz, right = params.cameraRight.xyz, up = params.cameraUp.xyz;
-    // Occupied cells this near the camera, with a surface voxel or not, write no bound: the ray walks
-    // from the camera past the farthest point of their boxes (the near end), then jumps to its bound.
-    // The test takes a little more slack than surface_raster.vert's, so that every cell the raster
-    // leaves out is near here.
-    vec3 cellLo, cellHi;
-    splatCellBox(cell, cellLo, cellHi);
-    float grow = splatGrowth(cellLo, cellHi);
-    if (splatNearCell(cellLo, cellHi, grow, 2e-4)) {
-        vec3 nearLo = cellLo - grow, nearHi = cellHi + grow;
-        atomicMax(tileStarts[params.splat.y], floatBitsToUint(length(max(o - nearLo, nearHi - o))));
+    if (kMode == 2) {
+        int level;
+        ivec4 rect;
+        float distance;
+        if (occupied) cellTiles(cell, index, level, rect, distance);
         return;
     }
-    if (kMode == 2) return; // its listed word writes its bound
-    // The rest write their surface box's distance into the tiles. (A box inside the cell's is no
-    // nearer than the near distance either, so the clip argument below holds for it.)
-    uint box = splatBox(gl_WorkGroupID.x, index, true);
-    if (box == 0u) return;
-    ivec3 boxLo, boxHi;
-    unpackSplatBox(box, boxLo, boxHi);
-    vec3 lo = vec3(cell * 4 + boxLo) - kMargin, hi = vec3(cell * 4 + boxHi + 1) + kMargin;
-    float distance = length(max(max(lo - o, o - hi), vec3(0.0)));
-
-    // Corners in camera space: (u, v) scaled by depth, and depth; u, v as in pixelDirection.
-    vec3 corner[8];
-    vec3 rightScale = right / dot(right, right), upScale = up / dot(up, up);
-    for (int k = 0; k < 8; ++k) {
-        vec3 q = vec3((k & 1) != 0 ? hi.x : lo.x, (k & 2) != 0 ? hi.y : lo.y, (k & 4) != 0 ? hi.z : lo.z) - o;
-        corner[k] = vec3(dot(q, rightScale), dot(q, upScale), dot(q, forward));
+    int level;
+    ivec4 rect;
+    float distance;
+    bool writes = occupied && cellTiles(cell, index, level, rect, distance);
+    cellRect[index] = rect;
+    cellLevel[index] = level;
+    cellDistance[index] = distance;
+    tilesThrough[index] = writes ? uint((rect.z - rect.x + 1) * (rect.w - rect.y + 1)) : 0u;
+    barrier();
+    for (uint offset = 1u; offset < 64u; offset <<= 1) {
+        uint before = index >= offset ? tilesThrough[index - offset] : 0u;
+        barrier();
+        tilesThrough[index] += before;
+        barrier();
     }
-    vec2 uvLo = vec2(1e30), uvHi = vec2(-1e30);
-    for (int k = 0; k < 8; ++k)
-        if (corner[k].z >= kNear) include(corner[k].xy / corner[k].z, uvLo, uvHi);
-    // Where edges cross the clip plane (the box's part in front of it is the convex hull of its
-    // corners there and these points).
-    for (int k = 0; k < 8; ++k)
-        for (int bit = 1; bit < 8; bit <<= 1) {
-            int j = k | bit;
-            if (j == k) continue;
-            float za = corner[k].z, zb = corner[j].z;
-            if ((za < kNear) == (zb < kNear)) continue;
-            vec3 p = mix(corner[k], corner[j], (kNear - za) / (zb - za));
-            include(p.xy / kNear, uvLo, uvHi);
-        }
-    if (uvLo.x > uvHi.x) return; // all behind the clip plane
-
-    // Pixel centres: u = (x + 0.5) / W * 2 - 1, v = 1 - (y + 0.5) / H * 2; one pixel more each side.
-    vec2 limit = vec2(image) + 2.0;
-    vec2 xRange = clamp((vec2(uvLo.x, uvHi.x) + 1.0) * 0.5 * float(image.x) - 0.5, vec2(-2.0), vec2(limit.x));
-    vec2 yRange = clamp((1.0 - vec2(uvHi.y, uvLo.y)) * 0.5 * float(image.y) - 0.5, vec2(-2.0), vec2(limit.y));
-    ivec2 pixelLo = ivec2(floor(vec2(xRange.x, yRange.x))) - 1, pixelHi = ivec2(ceil(vec2(xRange.y, yRange.y))) + 1;
-    if (any(lessThan(pixelHi, ivec2(0))) || any(greaterThanEqual(pixelLo, image))) return;
-    pixelLo = max(pixelLo, ivec2(0));
-    pixelHi = min(pixelHi, image - 1);
-
-    int level = 0;
-    for (; level + 1 < levels; ++level) {
-        ivec2 shift = splatTileShift(level);
-        ivec2 span = (pixelHi >> shift) - (pixelLo >> shift);
-        if (all(lessThan(span, ivec2(SPLAT_LEVEL_SPAN)))) break;
+    // Item k of the group's writes belongs to the first cell whose running sum passes k.
+    uint total = tilesThrough[63];
+    for (uint item = index; item < total; item += 64u) {
+        uint owner = 0u;
+        for (uint step = 32u; step > 0u; step >>= 1)
+            if (tilesThrough[owner + step - 1u] <= item) owner += step;
+        uint k = item - (owner > 0u ? tilesThrough[owner - 1u] : 0u);
+        ivec4 r = cellRect[owner];
+        int width = r.z - r.x + 1;
+        writeTile(cellLevel[owner], r.xy + ivec2(int(k) % width, int(k) / width), cellDistance[owner], gl_WorkGroupID.x << 6 | owner);
     }
-    writeTiles(level, pixelLo, pixelHi, distance);
 }

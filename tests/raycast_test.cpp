@@ -342,25 +342,43 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
     std::uniform_real_distribution<double> u(0.0, 1.0);
     StartProofTally tally;
     Palette palette;
-    // Renderers by image size, splat (0 none, 1 per tile, 2 the raster's per pixel; 3 and 4 the same
-    // with room for one listed word's surface boxes, the rest splatting their cells whole) and walk
-    // form, kept across scenes (each compiles its pipelines once).
+    // The splat's forms: per tile alone, per pixel from the raster, per tile with each ray's entries
+    // into its tile's listed boxes; with room for one listed word's surface boxes (the rest splatting
+    // their cells whole) and bins of one box (most of them full).
+    struct SplatForm {
+        const char* name;
+        bool raster;
+        size_t boxWords; // 0: the default
+        int bins;
+    };
+    const SplatForm forms[] = {{"tiles", false, 0, 0},
+                               {"raster", true, 0, 0},
+                               {"bins", false, 0, kSplatBinCapacity},
+                               {"tiles, one word's boxes", false, 1, 0},
+                               {"raster, one word's boxes", true, 1, 0},
+                               {"one-box bins, one word's boxes", false, 1, 1}};
+    // Renderers by image size, splat (0 none, else 1 + its form) and walk form, kept across scenes
+    // (each compiles its pipelines once).
     std::map<std::tuple<int, int, int, int>, std::unique_ptr<Renderer>> renderers;
     auto renderer = [&](int w, int h, int splat, int walk) -> Renderer& {
         auto& r = renderers[{w, h, splat, walk}];
         if (!r) {
             r = std::make_unique<Renderer>(context(), w, h);
             r->setSurfaceSplat(splat > 0);
-            r->setSurfaceRaster(splat % 2 == 0);
-            if (splat > 2) r->setSplatBoxWords(1);
+            if (splat > 0) {
+                const SplatForm& form = forms[splat - 1];
+                r->setSurfaceRaster(form.raster);
+                r->setSplatBoxWords(form.boxWords);
+                r->setSplatBins(form.bins);
+            }
             r->setTileQueue(false); // lavapipe's queue would run the beam pass beside the splat
             r->setPredicatedWorldWalk(walk > 0);
             r->setLazyClimbs(walk == 2);
         }
         return *r;
     };
-    uint64_t rasterSteps = 0, tileSteps = 0;
-    // One camera's frame with the splat in both forms, each against the frame walked from the camera
+    uint64_t steps[3] = {}; // tiles, raster, bins
+    // One camera's frame with the splat in each form, each against the frame walked from the camera
     // and the reference.
     auto compare = [&](StartProofTally& into, GpuWorld& world, const VoxelVolume& volume, const Camera& camera, int w, int h, int walk,
                        const std::string& where) {
@@ -374,15 +392,20 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
         GpuDepth without{plain.readDepth(), plain.readHeat()};
         std::vector<double> reference = referenceDepth(volume, camera, w, h);
         s.beam = true;
-        for (int form : {1, 2, 3, 4}) {
-            Renderer& splat = renderer(w, h, form, walk);
+        for (int form = 0; form < int(std::size(forms)); ++form) {
+            Renderer& splat = renderer(w, h, 1 + form, walk);
             splat.render(world, camera, s);
             GpuDepth with{splat.readDepth(), splat.readHeat()};
             // Lazy climbs may take the other of two touching cells on rays along voxel faces (see
             // DepthMatchesCpuReferenceOnRandomScenes): that walk answers to the reference alone.
-            into.add(with, without, reference, walk != 2, where + (form % 2 == 0 ? " raster" : " tiles") + (form > 2 ? ", one word's boxes" : ""));
-            if (form == 1) tileSteps += std::accumulate(with.heat.begin(), with.heat.end(), uint64_t(0));
-            if (form == 2) rasterSteps += std::accumulate(with.heat.begin(), with.heat.end(), uint64_t(0));
+            into.add(with, without, reference, walk != 2, where + ", " + forms[form].name);
+            if (form < 3) steps[form] += std::accumulate(with.heat.begin(), with.heat.end(), uint64_t(0));
+            if (forms[form].bins > 1) {
+                // The bins keep their tiles' nearest boxes whatever order the GPU's threads bring
+                // them in (lavapipe's threads race too), so the walk is the same step for step.
+                splat.render(world, camera, s);
+                EXPECT_EQ(splat.readHeat(), with.heat) << where << ", " << forms[form].name << ": the heat map changed between frames";
+            }
         }
     };
     for (int scene = 0; scene < 6; ++scene) {
@@ -424,7 +447,8 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
     }
     EXPECT_LE(double(tally.bad), 0.0005 * double(tally.pixels)) << tally.bad << " of " << tally.pixels;
     EXPECT_LT(tally.stepsWith * 5, tally.stepsWithout * 4);
-    EXPECT_LT(rasterSteps, tileSteps); // the per-pixel bound is the tighter
+    EXPECT_LT(steps[1], steps[0]); // the per-pixel bounds are the tighter
+    EXPECT_LT(steps[2], steps[0]);
     // A solid block wider than an occupancy word around it: the words in its middle hold no surface
     // voxel, so the splat's word list leaves them out, and a camera inside one (in the middle, and where
     // four words meet) must still find the near cells around it; so must one in a blind tunnel that

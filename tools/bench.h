@@ -29,6 +29,7 @@ struct BenchOptions {
     float groundEye = 0.0f; // > 0: the render and entity suites' camera is a player's this many voxels above the valley floor, not the thesis scene's
     int surfaceSplat = -1; // primary rays' start bound in the render and entity suites: 1 surface splat, 0 beam pass, -1 the device's
     bool surfaceRaster = false; // the splat's bound per pixel (surface raster), else per tile
+    int splatBins = -1;         // per tile: boxes listed for each ray's entry (-1: the renderer's default)
 };
 
 // Suites implemented in their own files.

@@ -27,17 +27,20 @@ namespace {
 
 const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
-    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|splat-raster|beam]\n"
-    "                   [--camera thesis|ground[:EYE]]\n"
+    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|splat-tiles|splat-raster|beam]\n"
+    "                   [--splat-bins N] [--camera thesis|ground[:EYE]]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n"
     "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
     "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n"
     "--modes picks the render suite's modes: plain, octree-without-beam, octree, octree+shadows,\n"
     "        octree+shadows+reflections (default all); --sizes its image sizes (e.g. 3840x2160,1920x1088).\n"
-    "--start picks where primary rays start in octree modes: the surface splat's bound per tile (splat),\n"
-    "        its bound per pixel drawn by the rasterizer (splat-raster) or the beam pass's (default: the\n"
-    "        device's choice, splat on GPUs, beam on lavapipe).\n"
+    "--start picks where primary rays start in octree modes: the surface splat's bound per tile with each\n"
+    "        ray's entry into the boxes its tile lists (splat), per tile alone (splat-tiles), per pixel\n"
+    "        drawn by the rasterizer (splat-raster) or the beam pass's (default: the device's choice,\n"
+    "        splat on GPUs, beam on lavapipe).\n"
+    "--splat-bins picks how many surface boxes each 8x4-pixel tile of the splat lists for its rays' entries\n"
+    "        (0..16, default 8; 0 is splat-tiles).\n"
     "--camera picks the render and entity suites' camera: the thesis scene's (default) or a player's EYE\n"
     "        voxels (default 2, at most 64) above the valley floor, looking level across it.\n";
 
@@ -181,6 +184,7 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
         Renderer renderer(context, size.x, size.y);
         if (options.surfaceSplat >= 0) renderer.setSurfaceSplat(options.surfaceSplat != 0);
         renderer.setSurfaceRaster(options.surfaceRaster);
+        if (options.splatBins >= 0) renderer.setSplatBins(options.splatBins);
         double plainMs = 0.0;
         for (const RenderMode& mode : kRenderModes) {
             if (!options.renderModes.empty() &&
@@ -281,6 +285,7 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
             Renderer renderer(context, size.x, size.y);
             if (options.surfaceSplat >= 0) renderer.setSurfaceSplat(options.surfaceSplat != 0);
             renderer.setSurfaceRaster(options.surfaceRaster);
+            if (options.splatBins >= 0) renderer.setSplatBins(options.splatBins);
             for (int reflections : {0, 1}) {
                 RenderSettings s;
                 s.width = size.x;
@@ -351,7 +356,7 @@ int runBench(const Args& args)
         std::fputs(kBenchUsage, stdout);
         return 0;
     }
-    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes", "--start", "--camera"});
+    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes", "--start", "--splat-bins", "--camera"});
     BenchOptions options;
     options.quick = hasFlag(args, "--quick");
     options.worldSize = flagInt(args, "--world", options.quick ? 128 : 512);
@@ -382,9 +387,15 @@ int runBench(const Args& args)
         options.renderSizes.push_back({w, h});
     }
     if (std::string start = flagValue(args, "--start"); !start.empty()) {
-        require(start == "splat" || start == "splat-raster" || start == "beam", concat("--start: '", start, "' is not splat, splat-raster or beam"));
+        require(start == "splat" || start == "splat-tiles" || start == "splat-raster" || start == "beam",
+                concat("--start: '", start, "' is not splat, splat-tiles, splat-raster or beam"));
         options.surfaceSplat = start == "beam" ? 0 : 1;
         options.surfaceRaster = start == "splat-raster";
+        if (start == "splat-tiles") options.splatBins = 0;
+    }
+    if (!flagValue(args, "--splat-bins").empty()) {
+        options.splatBins = flagInt(args, "--splat-bins", kSplatBinCapacity);
+        require(options.splatBins >= 0 && options.splatBins <= SPLAT_MAX_BIN_CAPACITY, concat("--splat-bins: must be in 0..", SPLAT_MAX_BIN_CAPACITY));
     }
     if (std::string camera = flagValue(args, "--camera"); !camera.empty() && camera != "thesis") {
         double eye = camera == "ground" ? 2.0 : camera.rfind("ground:", 0) == 0 ? parseNumber(camera.substr(7)).value_or(0.0) : 0.0;

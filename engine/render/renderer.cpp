@@ -43,7 +43,8 @@ gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                             VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE},
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE,
+                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            0,
                            "raycast",
                            std::move(specialization)};
@@ -269,8 +270,7 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
         if (dims.x <= SPLAT_LEVEL_SPAN && dims.y <= SPLAT_LEVEL_SPAN) break;
     }
     splatNearEnd_ = splatTiles;
-    tileStarts_ = gpu::Buffer(context, {size_t(splatTiles + 1) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                        gpu::MemoryUsage::DeviceLocal, "surface splat tile starts"});
+    makeTileStarts();
     // The splat's three forms (surface_splat.comp's kMode) share one set layout, so one set serves all.
     auto splatDesc = [](uint32_t mode, const char* name) {
         return gpu::PipelineDesc{spirv_surface_splat,
@@ -305,6 +305,27 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
 }
 
 void Renderer::setSurfaceSplat(bool splat) { surfaceSplat_ = splat ? 1 : 0; }
+
+void Renderer::makeTileStarts()
+{
+    // The pyramid, the near end, then from the next even index the level-0 tiles' bins (voxel_types.h).
+    size_t binTiles = size_t(splatLevels_[0].x) * size_t(splatLevels_[0].y);
+    tileStarts_ = gpu::Buffer(context_, {(splatBinsFirst() + binTiles * size_t(2 * splatBinCapacity_)) * sizeof(uint32_t),
+                                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryUsage::DeviceLocal,
+                                         "surface splat tile starts"});
+    for (auto& bound : sets_) {
+        bound.set.bind(19, tileStarts_);
+        bound.splatSet.bind(2, tileStarts_);
+    }
+}
+
+void Renderer::setSplatBins(int capacity)
+{
+    require(capacity >= 0 && capacity <= SPLAT_MAX_BIN_CAPACITY, concat("render: splat bin capacity ", capacity, " is not in 0..", SPLAT_MAX_BIN_CAPACITY));
+    if (capacity == splatBinCapacity_) return;
+    splatBinCapacity_ = capacity;
+    makeTileStarts();
+}
 
 void Renderer::setSurfaceRaster(bool raster)
 {
@@ -400,6 +421,7 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
                                               VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                               gpu::MemoryUsage::DeviceLocal, "surface splat words"});
+    bound.set.bind(21, bound.splatWords);
     bound.splatSet = gpu::DescriptorSet(context_, splat_);
     bound.splatSet.bind(0, params_).bind(1, world.occupancyWords()).bind(2, tileStarts_).bind(3, bound.splatWords).bind(4, world.current());
 
@@ -478,7 +500,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     int beamTilesX = (width_ + RAYCAST_GROUP_X * beamScale - 1) / (RAYCAST_GROUP_X * beamScale);
     int beamTilesY = (height_ + RAYCAST_GROUP_Y * beamScale - 1) / (RAYCAST_GROUP_Y * beamScale);
     params.beam = glm::ivec4(beamScale, beamTilesX, beamTilesY, 0);
-    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, splatNearEnd_, 0, 0);
+    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, splatNearEnd_, 0, splat && !surfaceRaster_ && context_.bufferInt64Atomics() ? splatBinCapacity_ : 0);
     for (int level = 0; level < splatLevelCount_; ++level) params.splatLevels[level] = splatLevels_[level];
     params.octree = world.octreeInfo();
     params.occupancy = world.occupancyInfo();
@@ -561,11 +583,13 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     timestamps_.write(cmd, 6);
     if (splat) {
-        // Every tile starts at +inf and the near end at 0; the previous frame's raycast read them, so
-        // the clear waits for it. The raster keeps its bounds in its depth image, cleared by its pass.
+        // Every tile starts at +inf, the near end and the bins' counts at 0; the previous frame's
+        // raycast read them, so the clear waits for it. The raster keeps its bounds in its depth
+        // image, cleared by its pass.
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 0, nullptr);
         if (!surfaceRaster_) vkCmdFillBuffer(cmd, tileStarts_.handle(), 0, VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 0x7f800000u);
         vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), sizeof(uint32_t), 0u);
+        if (params.splat.w > 0) vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatBinsFirst()) * sizeof(uint32_t), VK_WHOLE_SIZE, ~0u);
         gpu::computeBarrier(cmd);
         if (surfaceRaster_) {
             if (sets.rasterSet.handle() == VK_NULL_HANDLE) {

@@ -42,6 +42,9 @@ struct StartPasses {
 // the tile queue or not. A pure function, so tests check the GPUs' choices on any machine.
 StartPasses chooseStartPasses(bool cpuDevice, size_t pixels, bool entities, int forcedSplat, bool tileQueue);
 
+// Surface boxes each level-0 tile of the splat lists by default (Renderer::setSplatBins).
+constexpr int kSplatBinCapacity = 8;
+
 class Renderer {
 public:
     Renderer(gpu::Context& context, int width, int height);
@@ -112,15 +115,21 @@ public:
     // without entities run no start pass); settable so tests run both on one device, and the bench's
     // --start compares them, at any size.
     void setSurfaceSplat(bool splat);
-    // Where the splat's bound is kept: per tile of its tile pyramid (surface_splat.comp; the default),
-    // or per pixel, drawn by the rasterizer (surface_raster.vert): far fewer iterations (thesis camera,
-    // 4K: 2.86 against 4.93 per pixel), but the H100 and H200 this project measures on run vertex work
-    // on two of their TPCs only, and the draw is not timed on any GPU yet (docs/benchmarks.md).
+    // Where the splat's bound is kept: per tile of its tile pyramid with each ray's entry into the
+    // nearest boxes its tile's bin holds (surface_splat.comp; the default), or per pixel, drawn by the
+    // rasterizer (surface_raster.vert). Iterations per pixel, thesis camera at 4K with the GPUs' walk:
+    // tiles alone 4.93, bins of 8 boxes 2.97, raster 2.86; but the H100 and H200 this project measures
+    // on run vertex work on two of their TPCs only (docs/benchmarks.md).
     void setSurfaceRaster(bool raster);
     // How many listed words keep their cells' surface boxes (0: the default, a quarter of the world's
     // words or at least 4,096); later words splat their occupied cells whole. For worlds bound after
     // the call; tests set it low to run that fallback.
     void setSplatBoxWords(size_t words) { splatBoxWordsSetting_ = words; }
+    // How many of its nearest surface boxes each level-0 tile of the splat keeps (voxel_types.h's
+    // bins), whose exact entries bound its rays' starts besides the tile's bound; 0: the tile's bound
+    // alone, as on a device without 64-bit buffer atomics. Default kSplatBinCapacity; settable so tests
+    // and the bench compare (0..SPLAT_MAX_BIN_CAPACITY). The bins take capacity / 4 bytes a pixel.
+    void setSplatBins(int capacity);
     // The last frame's queue: how many raycast tiles it traced and how many it filled as sky; {0, 0}
     // for a frame without one. (Reads the GPU's queue back.)
     glm::uvec2 readTileQueueCounts() const;
@@ -173,11 +182,14 @@ private:
     int surfaceSplat_ = -1;       // -1: the per-device choice
     bool surfaceRaster_ = false;  // the splat's bound per pixel from the surface raster, else per tile
     size_t splatBoxWordsSetting_ = 0; // 0: the default
+    int splatBinCapacity_ = kSplatBinCapacity;
     // The surface splat's tile pyramid (voxel_types.h) for this image size, and its tiles.
     glm::ivec4 splatLevels_[SPLAT_MAX_LEVELS] = {};
     int splatLevelCount_ = 0;
     int splatNearEnd_ = 0; // tileStarts_ index of the near end (voxel_types.h)
     gpu::Buffer tileStarts_;
+    void makeTileStarts(); // for the image size and bin capacity
+    size_t splatBinsFirst() const { return size_t(splatNearEnd_ + 2) & ~size_t(1); } // in uints, 8-byte aligned
     // The surface raster (surface_raster.vert): its reversed depth image (a texel until the raster is
     // turned on) and what draws into it.
     gpu::Image splatDepth_;

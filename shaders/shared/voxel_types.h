@@ -74,7 +74,18 @@
  * at most that many. A ray's bound is the smallest of its tiles at every level. After the pyramid,
  * tileStarts[splat.y] holds the near end (float bits, atomicMax, 0: none): how far the boxes of the
  * occupied cells next to the camera reach, cells that write no bound; rays walk from the camera to
- * it before they jump to their bound. */
+ * it before they jump to their bound. Then the bins (splat.w > 0): from the first even index after
+ * the near end (splatBinsFirst, in 64-bit units), splat.w = Renderer::setSplatBins's capacity
+ * (at most SPLAT_MAX_BIN_CAPACITY) 64-bit slots per level-0 tile, in the tiles' order, each the
+ * key of one surface box, ~0 where empty:
+ *
+ *   bit   63..32                                  31..6          5..0
+ *         its distance from the camera (float)    listed slot    cell (x + 4 y + 16 z)
+ *
+ * A box that writes at level 0 goes into its tiles' bins (atomicMin down the slots, the larger key
+ * going on), so each bin holds its tile's nearest boxes in ascending order whatever order they came
+ * in; a box that passes the last slot writes its distance into the tile. A ray's bound is then also
+ * no more than its exact entry into every box its tile's bin holds. */
 /* The surface splat's work list (rebuilt when the voxels change), for a world of W level-0 words:
  * uint 0 = the number of words with a surface voxel, 1 = 2 = 1 (an indirect dispatch), 3 unused,
  * 4-7 the surface raster's indirect draw (SPLAT_RASTER_VERTICES vertices, an instance per word); from
@@ -97,6 +108,7 @@
 #define SPLAT_TILE_SHIFT_Y 2
 #define SPLAT_LEVEL_SPAN 16
 #define SPLAT_MAX_LEVELS 12
+#define SPLAT_MAX_BIN_CAPACITY 16 /* surface boxes a level-0 tile may list for its rays' exact entries */
 #define SPLAT_LEVEL_SHIFT 1
 #define SUN_CELL_TEXELS 4               /* sun height map texels per side of a sun grid cell (shadow rays' entity lists) */
 
