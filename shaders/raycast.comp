@@ -101,7 +101,7 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 
 // The surface splat's bound for the pixel's ray d: from the raster's depth, the distance along d to
 // the depth z it holds; else the smallest start of its tiles at every level and the ray's entry into
-// each surface box listed in its level-0 tile's bin (voxel_types.h).
+// each surface box its level-0 tile's bin holds (voxel_types.h).
 float splatStart(ivec2 pixel, vec3 d)
 {
     if (kSplatRaster != 0) {

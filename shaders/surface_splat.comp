@@ -119,13 +119,12 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
     hi = max(hi, uv);
 }
 
-// Writes the box's distance into the tiles of `level` that hold pixels of [pixelLo, pixelHi]. (Where
-// each tile's cone of rays could first meet the box, coneEntry per tile, saved 5-7% of the primary
-// rays' iterations at the thesis camera and 1% at ground cameras, but made the pass twice as long: an
-// H200's frame took 3.6-4.5% longer at 4K, 6.6% at 1920x1088, the per-level half-angle included.)
-// Writes a box's distance into tile `at` of `level`. At level 0 with bins (voxel_types.h) the box
-// lists `reference` in the tile's bin instead while the bin has room: the raycast takes each ray's
-// exact entry into the listed boxes.
+// Writes a box's distance into tile `at` of `level`; at level 0 with bins (voxel_types.h) the box
+// (`reference`: its list slot and cell) goes into the tile's bin instead, where the raycast takes
+// each ray's exact entry into it. (Where each tile's cone of rays could first meet the box,
+// coneEntry per tile, saved 5-7% of the primary rays' iterations at the thesis camera and 1% at
+// ground cameras, but made the pass twice as long: an H200's frame took 3.6-4.5% longer at 4K, 6.6%
+// at 1920x1088, the per-level half-angle included.)
 void writeTile(int level, ivec2 at, float distance, uint reference)
 {
     ivec4 L = params.splatLevels[level];
@@ -294,9 +293,9 @@ void main()
         if (occupied) cellTiles(cell, index, level, rect, distance);
         return;
     }
-    int level;
-    ivec4 rect;
-    float distance;
+    int level = 0;
+    ivec4 rect = ivec4(0);
+    float distance = 0.0;
     bool writes = occupied && cellTiles(cell, index, level, rect, distance);
     cellRect[index] = rect;
     cellLevel[index] = level;

@@ -171,7 +171,7 @@ TEST_F(CliRender, BenchRunsTheModesAndSizesAskedFor)
     }
     EXPECT_EQ(rendered, (std::vector<std::string>{"plain 64x48", "octree+shadows 64x48", "plain 40x24", "octree+shadows 40x24"})) << table;
     // The start bound by flag: either reports its start pass's time.
-    for (const char* start : {"splat", "splat-raster", "beam"}) {
+    for (const char* start : {"splat", "splat-tiles", "splat-raster", "beam", "splat --splat-bins 2"}) {
         std::string out;
         ToolRun started = runTool(std::string("bench --quick --only render --frames 1 --modes octree --sizes 64x48 --start ") + start, dir, &out);
         ASSERT_EQ(started.status, 0) << started.err;
@@ -183,7 +183,7 @@ TEST_F(CliRender, BenchRunsTheModesAndSizesAskedFor)
     ASSERT_EQ(grounded.status, 0) << grounded.err;
     EXPECT_NE(ground.find("ground camera"), std::string::npos) << ground;
     EXPECT_EQ(table.find("ground camera"), std::string::npos) << table;
-    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48", "--start both", "--camera sky", "--camera ground:0", "--camera ground:x"}) {
+    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48", "--start both", "--splat-bins 17", "--splat-bins -1", "--splat-bins x", "--camera sky", "--camera ground:0", "--camera ground:x"}) {
         ToolRun rejected = runTool(std::string("bench --quick --only render --frames 1 ") + bad, dir);
         EXPECT_NE(rejected.status, 0) << bad;
         EXPECT_EQ(std::count(rejected.err.begin(), rejected.err.end(), '\n'), 1) << bad << ": " << rejected.err;

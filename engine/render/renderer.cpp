@@ -583,7 +583,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     timestamps_.write(cmd, 6);
     if (splat) {
-        // Every tile starts at +inf, the near end and the bins' counts at 0; the previous frame's
+        // Every tile starts at +inf, the near end at 0 and every bin empty (~0); the previous frame's
         // raycast read them, so the clear waits for it. The raster keeps its bounds in its depth
         // image, cleared by its pass.
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 0, nullptr);
