@@ -138,6 +138,10 @@ void writeTile(int level, ivec2 at, float distance, uint reference)
         // its distance into the tile.
         uint first = splatBinsFirst() + tile * capacity;
         uint64_t key = packUint2x32(uvec2(reference, floatBitsToUint(distance)));
+        // The slots are in ascending order at every moment and only ever decrease, so a key above
+        // the last slot's value, however old the read, would pass every slot: it goes to the tile
+        // at once.
+        if (key > tileBins[first + capacity - 1u]) capacity = 0u;
         for (uint k = 0u; k < capacity; ++k) {
             uint64_t held = atomicMin(tileBins[first + k], key);
             if (held == ~0ul) return; // the slot was empty
