@@ -51,9 +51,10 @@ layout(constant_id = 11) const int kLaneBlocks = 0;
 // Without a queue (0; GPUs) the tiles the beam pass proved empty exit the same way (H100, 4K primary
 // rays 0.520-0.521 against 0.526-0.527 ms, with shadows 0.803-0.804 against 0.810-0.812).
 layout(constant_id = 12) const int kTileQueue = 0;
-// The surface splat's bound: 1, per pixel from the surface raster's depth (surface_raster.vert); 0,
-// per tile from its tile pyramid (surface_splat.comp).
-layout(constant_id = 13) const int kSplatRaster = 0;
+// The surface splat's bound: 0, per tile from its tile pyramid (surface_splat.comp); 1, per pixel
+// from the surface raster's depth (surface_raster.vert); 2, the pyramid's and each ray's entry into
+// its tile's bin (voxel_types.h). A constant, so a variant without bins carries none of their code.
+layout(constant_id = 13) const int kSplatForm = 0;
 #if RAYCAST_GROUP_X % 2 != 0 || RAYCAST_GROUP_Y % 4 != 0
 #error "kLaneBlocks tiles the workgroup with 2x4 blocks"
 #endif
@@ -104,7 +105,7 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 // each surface box its level-0 tile's bin holds (voxel_types.h).
 float splatStart(ivec2 pixel, vec3 d)
 {
-    if (kSplatRaster != 0) {
+    if (kSplatForm == 1) {
         float drawn = texelFetch(splatDepth, pixel, 0).r;
         return drawn > 0.0 ? (SPLAT_NEAR_DEPTH / drawn) / dot(d, params.cameraForward.xyz) : 1.0 / 0.0;
     }
@@ -116,7 +117,7 @@ float splatStart(ivec2 pixel, vec3 d)
     }
     float start = uintBitsToFloat(bound);
     uint capacity = uint(params.splat.w);
-    if (capacity == 0u) return start;
+    if (kSplatForm != 2 || capacity == 0u) return start;
     // The bin is the warp's tile, so its loads are the same for every lane. Its slots hold the
     // nearest boxes first (64 bits each, the reference low): the first box no nearer than the bound
     // so far ends the search, as every later one is at least as far.

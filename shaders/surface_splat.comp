@@ -12,11 +12,13 @@
 // camera (atomicMin) into every tile of the tile pyramid (voxel_types.h) that its projection may
 // cover, at the finest level where that is at most SPLAT_LEVEL_SPAN tiles a side. No ray of a tile
 // meets a solid voxel past the near end and nearer than the smallest value its tiles at all levels
-// hold; +inf: it meets none there. At level 0 a box goes into each tile's bin instead, which keeps
-// the tile's nearest boxes (voxel_types.h); only those past its capacity write the tile, and the
-// raycast bounds each ray by its exact entry into the boxes of its bin besides. (Thesis camera at 4K,
-// the GPUs' walk: 2.97 iterations per pixel with 8 boxes a bin, 3.12 with 4, 4.93 with none; the
-// first boxes to come instead of the nearest: 3.58 with 8.)
+// hold; +inf: it meets none there. With bins (opt-in, Renderer::setSplatBins) a box goes into each
+// level-0 tile's bin instead, which keeps the tile's nearest boxes (voxel_types.h); only those past
+// its capacity write the tile, and the raycast bounds each ray by its exact entry into the boxes of
+// its bin besides. (Thesis camera at 4K, the GPUs' walk: 2.97 iterations per pixel with 8 boxes a
+// bin, 3.12 with 4, 4.93 with none; the first boxes to come instead of the nearest: 3.58 with 8. But
+// an H200's frame: 0.571 ms with 8, 0.468 with 4, 0.423 with none; the bins' insertions made this
+// pass 0.21 ms against 0.04.)
 // (Writing the near cells' distances into every tile instead, as this pass first did, gave nothing
 // for a camera a few voxels above the ground: its cell's box holds the camera. With the near end,
 // lavapipe's count for ground cameras on a terrain: 12-18% fewer iterations; the bench's camera 1.5
@@ -154,7 +156,8 @@ void writeTile(int level, ivec2 at, float distance, uint reference)
 
 // kMode 1: the tiles each cell of the group writes, a rectangle [rect.xy, rect.zw] of its level's
 // tiles, and the running sum of their counts over the cells (inclusive), so that the group spreads
-// the writes over all its invocations (a near box spans many tiles, most cells of a word none).
+// the writes over all its invocations (a near box spans many tiles, most cells of a word none; an
+// H200's 4K pass: 0.040 against 0.050 ms with each cell writing its own).
 shared ivec4 cellRect[64];
 shared int cellLevel[64];
 shared float cellDistance[64];

@@ -171,7 +171,7 @@ TEST_F(CliRender, BenchRunsTheModesAndSizesAskedFor)
     }
     EXPECT_EQ(rendered, (std::vector<std::string>{"plain 64x48", "octree+shadows 64x48", "plain 40x24", "octree+shadows 40x24"})) << table;
     // The start bound by flag: either reports its start pass's time.
-    for (const char* start : {"splat", "splat-tiles", "splat-raster", "beam", "splat --splat-bins 2"}) {
+    for (const char* start : {"splat", "splat-raster", "beam", "splat --splat-bins 2"}) {
         std::string out;
         ToolRun started = runTool(std::string("bench --quick --only render --frames 1 --modes octree --sizes 64x48 --start ") + start, dir, &out);
         ASSERT_EQ(started.status, 0) << started.err;

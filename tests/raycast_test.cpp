@@ -353,7 +353,7 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
     };
     const SplatForm forms[] = {{"tiles", false, 0, 0},
                                {"raster", true, 0, 0},
-                               {"bins", false, 0, kSplatBinCapacity},
+                               {"bins of 8", false, 0, 8},
                                {"tiles, one word's boxes", false, 1, 0},
                                {"raster, one word's boxes", true, 1, 0},
                                {"one-box bins, one word's boxes", false, 1, 1}};

@@ -27,7 +27,7 @@ namespace {
 
 const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
-    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|splat-tiles|splat-raster|beam]\n"
+    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|splat-raster|beam]\n"
     "                   [--splat-bins N] [--camera thesis|ground[:EYE]]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n"
@@ -35,12 +35,11 @@ const char* kBenchUsage =
     "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n"
     "--modes picks the render suite's modes: plain, octree-without-beam, octree, octree+shadows,\n"
     "        octree+shadows+reflections (default all); --sizes its image sizes (e.g. 3840x2160,1920x1088).\n"
-    "--start picks where primary rays start in octree modes: the surface splat's bound per tile with each\n"
-    "        ray's entry into the boxes its tile lists (splat), per tile alone (splat-tiles), per pixel\n"
-    "        drawn by the rasterizer (splat-raster) or the beam pass's (default: the device's choice,\n"
-    "        splat on GPUs, beam on lavapipe).\n"
-    "--splat-bins picks how many surface boxes each 8x4-pixel tile of the splat lists for its rays' entries\n"
-    "        (0..16, default 8; 0 is splat-tiles).\n"
+    "--start picks where primary rays start in octree modes: the surface splat's bound per tile (splat),\n"
+    "        its bound per pixel drawn by the rasterizer (splat-raster) or the beam pass's (default: the\n"
+    "        device's choice, splat on GPUs, beam on lavapipe).\n"
+    "--splat-bins adds to the splat's tiles bins of their N nearest surface boxes, each ray's start its\n"
+    "        entry into them (0..16, default 0: none).\n"
     "--camera picks the render and entity suites' camera: the thesis scene's (default) or a player's EYE\n"
     "        voxels (default 2, at most 64) above the valley floor, looking level across it.\n";
 
@@ -387,11 +386,9 @@ int runBench(const Args& args)
         options.renderSizes.push_back({w, h});
     }
     if (std::string start = flagValue(args, "--start"); !start.empty()) {
-        require(start == "splat" || start == "splat-tiles" || start == "splat-raster" || start == "beam",
-                concat("--start: '", start, "' is not splat, splat-tiles, splat-raster or beam"));
+        require(start == "splat" || start == "splat-raster" || start == "beam", concat("--start: '", start, "' is not splat, splat-raster or beam"));
         options.surfaceSplat = start == "beam" ? 0 : 1;
         options.surfaceRaster = start == "splat-raster";
-        if (start == "splat-tiles") options.splatBins = 0;
     }
     if (!flagValue(args, "--splat-bins").empty()) {
         options.splatBins = flagInt(args, "--splat-bins", kSplatBinCapacity);

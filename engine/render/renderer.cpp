@@ -217,7 +217,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
     bool laneBlocks = laneBlocks_ >= 0 ? laneBlocks_ != 0 : onCpuDevice();
     uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 |
                    uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20 | uint32_t(lazyClimbs) << 22 | uint32_t(laneBlocks) << 23 |
-                   uint32_t(tiles) << 24 | uint32_t(surfaceRaster_) << 26;
+                   uint32_t(tiles) << 24 | splatForm() << 26;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
@@ -227,7 +227,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
                                                                           1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite ? 1u : 0u,
                                                                           entitiesFirst ? 1u : 0u, pass == RaycastPass::DeferMirrors ? 1u : 0u,
                                                                           pass == RaycastPass::Mirrors ? 1u : 0u, lazyClimbs ? 1u : 0u,
-                                                                          laneBlocks ? 1u : 0u, uint32_t(tiles), surfaceRaster_ ? 1u : 0u}))});
+                                                                          laneBlocks ? 1u : 0u, uint32_t(tiles), splatForm()}))});
     return variants_.back().pipeline;
 }
 
@@ -500,7 +500,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     int beamTilesX = (width_ + RAYCAST_GROUP_X * beamScale - 1) / (RAYCAST_GROUP_X * beamScale);
     int beamTilesY = (height_ + RAYCAST_GROUP_Y * beamScale - 1) / (RAYCAST_GROUP_Y * beamScale);
     params.beam = glm::ivec4(beamScale, beamTilesX, beamTilesY, 0);
-    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, splatNearEnd_, 0, splat && !surfaceRaster_ && context_.bufferInt64Atomics() ? splatBinCapacity_ : 0);
+    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, splatNearEnd_, 0, splat && splatForm() == 2 ? splatBinCapacity_ : 0);
     for (int level = 0; level < splatLevelCount_; ++level) params.splatLevels[level] = splatLevels_[level];
     params.octree = world.octreeInfo();
     params.occupancy = world.occupancyInfo();

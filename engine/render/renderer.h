@@ -42,8 +42,9 @@ struct StartPasses {
 // the tile queue or not. A pure function, so tests check the GPUs' choices on any machine.
 StartPasses chooseStartPasses(bool cpuDevice, size_t pixels, bool entities, int forcedSplat, bool tileQueue);
 
-// Surface boxes each level-0 tile of the splat lists by default (Renderer::setSplatBins).
-constexpr int kSplatBinCapacity = 8;
+// Surface boxes each level-0 tile of the splat keeps by default (Renderer::setSplatBins): none, the
+// GPU measured loses more in the bins' pass than its rays gain (docs/benchmarks.md, session 18).
+constexpr int kSplatBinCapacity = 0;
 
 class Renderer {
 public:
@@ -115,11 +116,10 @@ public:
     // without entities run no start pass); settable so tests run both on one device, and the bench's
     // --start compares them, at any size.
     void setSurfaceSplat(bool splat);
-    // Where the splat's bound is kept: per tile of its tile pyramid with each ray's entry into the
-    // nearest boxes its tile's bin holds (surface_splat.comp; the default), or per pixel, drawn by the
-    // rasterizer (surface_raster.vert). Iterations per pixel, thesis camera at 4K with the GPUs' walk:
-    // tiles alone 4.93, bins of 8 boxes 2.97, raster 2.86; but the H100 and H200 this project measures
-    // on run vertex work on two of their TPCs only (docs/benchmarks.md).
+    // Where the splat's bound is kept: per tile of its tile pyramid (surface_splat.comp; the default),
+    // or per pixel, drawn by the rasterizer (surface_raster.vert): far fewer iterations (thesis camera,
+    // 4K: 2.86 against 4.93 per pixel), but an H200 takes 4.55 ms for the frame against 0.42: Hopper
+    // runs vertex work on two of its TPCs only (docs/benchmarks.md).
     void setSurfaceRaster(bool raster);
     // How many listed words keep their cells' surface boxes (0: the default, a quarter of the world's
     // words or at least 4,096); later words splat their occupied cells whole. For worlds bound after
@@ -127,8 +127,10 @@ public:
     void setSplatBoxWords(size_t words) { splatBoxWordsSetting_ = words; }
     // How many of its nearest surface boxes each level-0 tile of the splat keeps (voxel_types.h's
     // bins), whose exact entries bound its rays' starts besides the tile's bound; 0: the tile's bound
-    // alone, as on a device without 64-bit buffer atomics. Default kSplatBinCapacity; settable so tests
-    // and the bench compare (0..SPLAT_MAX_BIN_CAPACITY). The bins take capacity / 4 bytes a pixel.
+    // alone, as on a device without 64-bit buffer atomics (0..SPLAT_MAX_BIN_CAPACITY). The per-pixel
+    // bound of the raster in compute: thesis camera at 4K, 2.97 iterations per pixel with 8 boxes
+    // against the tiles' 4.93, but on an H200 0.57 ms against 0.42 (the bins' pass 0.21 ms against
+    // 0.04), so off by default. The bins take capacity / 4 bytes a pixel.
     void setSplatBins(int capacity);
     // The last frame's queue: how many raycast tiles it traced and how many it filled as sky; {0, 0}
     // for a frame without one. (Reads the GPU's queue back.)
@@ -190,6 +192,8 @@ private:
     gpu::Buffer tileStarts_;
     void makeTileStarts(); // for the image size and bin capacity
     size_t splatBinsFirst() const { return size_t(splatNearEnd_ + 2) & ~size_t(1); } // in uints, 8-byte aligned
+    // raycast.comp's kSplatForm: 0 tiles, 1 the raster, 2 tiles and bins.
+    uint32_t splatForm() const { return surfaceRaster_ ? 1u : splatBinCapacity_ > 0 && context_.bufferInt64Atomics() ? 2u : 0u; }
     // The surface raster (surface_raster.vert): its reversed depth image (a texel until the raster is
     // turned on) and what draws into it.
     gpu::Image splatDepth_;
