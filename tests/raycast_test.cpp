@@ -343,7 +343,7 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
     StartProofTally tally;
     Palette palette;
     // The splat's forms: per tile alone, per pixel from the raster, per tile with each ray's entries
-    // into its tile's listed boxes; with room for one listed word's surface boxes (the rest splatting
+    // into the nearest boxes its tile's bin keeps; with room for one listed word's surface boxes (the rest splatting
     // their cells whole) and bins of one box (most of them full).
     struct SplatForm {
         const char* name;
@@ -448,7 +448,9 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
     EXPECT_LE(double(tally.bad), 0.0005 * double(tally.pixels)) << tally.bad << " of " << tally.pixels;
     EXPECT_LT(tally.stepsWith * 5, tally.stepsWithout * 4);
     EXPECT_LT(steps[1], steps[0]); // the per-pixel bounds are the tighter
-    EXPECT_LT(steps[2], steps[0]);
+    if (context().bufferInt64Atomics()) {
+        EXPECT_LT(steps[2], steps[0]); // else the bins are off
+    }
     // A solid block wider than an occupancy word around it: the words in its middle hold no surface
     // voxel, so the splat's word list leaves them out, and a camera inside one (in the middle, and where
     // four words meet) must still find the near cells around it; so must one in a blind tunnel that
