@@ -28,27 +28,6 @@ template <typename T> void moveFrom(T& self, T& other) { std::swap(self, other);
 
 bool isDepthFormat(VkFormat format) { return format == VK_FORMAT_D32_SFLOAT; }
 
-// The set layout (every binding seen by `stage`) and the pipeline layout of one set and a push
-// constant range, shared by both pipeline kinds.
-void createLayouts(Context& context, const std::vector<VkDescriptorType>& bindings, VkShaderStageFlags stage, uint32_t pushConstantBytes,
-                   VkDescriptorSetLayout& setLayout, VkPipelineLayout& layout)
-{
-    std::vector<VkDescriptorSetLayoutBinding> layoutBindings;
-    for (uint32_t i = 0; i < bindings.size(); ++i) layoutBindings.push_back({i, bindings[i], 1, stage, nullptr});
-    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = uint32_t(layoutBindings.size());
-    setInfo.pBindings = layoutBindings.data();
-    check(vkCreateDescriptorSetLayout(context.device(), &setInfo, nullptr, &setLayout), "vkCreateDescriptorSetLayout");
-
-    VkPushConstantRange range{stage, 0, pushConstantBytes};
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = &setLayout;
-    layoutInfo.pushConstantRangeCount = pushConstantBytes ? 1 : 0;
-    layoutInfo.pPushConstantRanges = &range;
-    check(vkCreatePipelineLayout(context.device(), &layoutInfo, nullptr, &layout), "vkCreatePipelineLayout");
-}
-
 VkShaderModule createShaderModule(Context& context, std::span<const uint32_t> spirv)
 {
     VkShaderModuleCreateInfo moduleInfo{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
@@ -292,12 +271,59 @@ void Image::download(void* data, VkDeviceSize bytes) const
     std::memcpy(data, staging.mapped(), bytes);
 }
 
+// ---------------------------------------------------------------- Pipeline
+
+Pipeline::Pipeline(Context& context, const std::vector<VkDescriptorType>& bindings, VkShaderStageFlags stage, uint32_t pushConstantBytes)
+    : context_(&context), bindings_(bindings)
+{
+    std::vector<VkDescriptorSetLayoutBinding> layoutBindings;
+    for (uint32_t i = 0; i < bindings.size(); ++i) layoutBindings.push_back({i, bindings[i], 1, stage, nullptr});
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = uint32_t(layoutBindings.size());
+    setInfo.pBindings = layoutBindings.data();
+    check(vkCreateDescriptorSetLayout(context.device(), &setInfo, nullptr, &setLayout_), "vkCreateDescriptorSetLayout");
+
+    VkPushConstantRange range{stage, 0, pushConstantBytes};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &setLayout_;
+    layoutInfo.pushConstantRangeCount = pushConstantBytes ? 1 : 0;
+    layoutInfo.pPushConstantRanges = &range;
+    check(vkCreatePipelineLayout(context.device(), &layoutInfo, nullptr, &layout_), "vkCreatePipelineLayout");
+}
+
+Pipeline::~Pipeline() { destroy(); }
+Pipeline::Pipeline(Pipeline&& other) noexcept { *this = std::move(other); }
+Pipeline& Pipeline::operator=(Pipeline&& other) noexcept
+{
+    if (this != &other) {
+        destroy();
+        std::swap(context_, other.context_);
+        std::swap(setLayout_, other.setLayout_);
+        std::swap(layout_, other.layout_);
+        std::swap(pipeline_, other.pipeline_);
+        std::swap(bindings_, other.bindings_);
+    }
+    return *this;
+}
+
+void Pipeline::destroy()
+{
+    if (!context_) return;
+    if (pipeline_) vkDestroyPipeline(context_->device(), pipeline_, nullptr);
+    if (layout_) vkDestroyPipelineLayout(context_->device(), layout_, nullptr);
+    if (setLayout_) vkDestroyDescriptorSetLayout(context_->device(), setLayout_, nullptr);
+    pipeline_ = VK_NULL_HANDLE;
+    layout_ = VK_NULL_HANDLE;
+    setLayout_ = VK_NULL_HANDLE;
+    context_ = nullptr;
+}
+
 // ---------------------------------------------------------------- ComputePipeline
 
 ComputePipeline::ComputePipeline(Context& context, const PipelineDesc& desc)
-    : context_(&context), bindings_(desc.bindings), pushConstantBytes_(desc.pushConstantBytes)
+    : Pipeline(context, desc.bindings, VK_SHADER_STAGE_COMPUTE_BIT, desc.pushConstantBytes)
 {
-    createLayouts(context, desc.bindings, VK_SHADER_STAGE_COMPUTE_BIT, desc.pushConstantBytes, setLayout_, layout_);
     VkShaderModule module = createShaderModule(context, desc.spirv);
 
     VkComputePipelineCreateInfo pipelineInfo{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
@@ -315,8 +341,6 @@ ComputePipeline::ComputePipeline(Context& context, const PipelineDesc& desc)
     vkDestroyShaderModule(context.device(), module, nullptr);
     check(r, desc.name);
 }
-
-ComputePipeline::~ComputePipeline() { destroy(); }
 
 std::string ComputePipeline::statistics() const
 {
@@ -354,33 +378,6 @@ std::string ComputePipeline::statistics() const
     }
     return out;
 }
-ComputePipeline::ComputePipeline(ComputePipeline&& other) noexcept { *this = std::move(other); }
-ComputePipeline& ComputePipeline::operator=(ComputePipeline&& other) noexcept
-{
-    if (this != &other) {
-        destroy();
-        std::swap(context_, other.context_);
-        std::swap(setLayout_, other.setLayout_);
-        std::swap(layout_, other.layout_);
-        std::swap(pipeline_, other.pipeline_);
-        std::swap(bindings_, other.bindings_);
-        std::swap(pushConstantBytes_, other.pushConstantBytes_);
-    }
-    return *this;
-}
-
-void ComputePipeline::destroy()
-{
-    if (!context_) return;
-    if (pipeline_) vkDestroyPipeline(context_->device(), pipeline_, nullptr);
-    if (layout_) vkDestroyPipelineLayout(context_->device(), layout_, nullptr);
-    if (setLayout_) vkDestroyDescriptorSetLayout(context_->device(), setLayout_, nullptr);
-    pipeline_ = VK_NULL_HANDLE;
-    layout_ = VK_NULL_HANDLE;
-    setLayout_ = VK_NULL_HANDLE;
-    context_ = nullptr;
-}
-
 void ComputePipeline::bind(VkCommandBuffer cmd, VkDescriptorSet set) const
 {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
@@ -396,9 +393,9 @@ void ComputePipeline::pushConstants(VkCommandBuffer cmd, const void* data, uint3
 
 // ---------------------------------------------------------------- DepthPipeline
 
-DepthPipeline::DepthPipeline(Context& context, const DepthPipelineDesc& desc) : context_(&context), bindings_(desc.bindings)
+DepthPipeline::DepthPipeline(Context& context, const DepthPipelineDesc& desc)
+    : Pipeline(context, desc.bindings, VK_SHADER_STAGE_VERTEX_BIT, desc.pushConstantBytes)
 {
-    createLayouts(context, desc.bindings, VK_SHADER_STAGE_VERTEX_BIT, desc.pushConstantBytes, setLayout_, layout_);
 
     // The attachment stays in GENERAL (Image's rule); the dependencies order the clear after the
     // last compute pass that read the depth and the compute passes after it behind the draws.
@@ -475,34 +472,24 @@ DepthPipeline::DepthPipeline(Context& context, const DepthPipelineDesc& desc) : 
     check(r, desc.name);
 }
 
-DepthPipeline::~DepthPipeline() { destroy(); }
+// The render pass is this kind's own; the base destroys the rest (a pipeline may outlive the render
+// pass it was made with).
+DepthPipeline::~DepthPipeline() { destroyRenderPass(); }
 DepthPipeline::DepthPipeline(DepthPipeline&& other) noexcept { *this = std::move(other); }
 DepthPipeline& DepthPipeline::operator=(DepthPipeline&& other) noexcept
 {
     if (this != &other) {
-        destroy();
-        std::swap(context_, other.context_);
-        std::swap(setLayout_, other.setLayout_);
-        std::swap(layout_, other.layout_);
+        destroyRenderPass();
         std::swap(renderPass_, other.renderPass_);
-        std::swap(pipeline_, other.pipeline_);
-        std::swap(bindings_, other.bindings_);
+        Pipeline::operator=(std::move(other));
     }
     return *this;
 }
 
-void DepthPipeline::destroy()
+void DepthPipeline::destroyRenderPass()
 {
-    if (!context_) return;
-    if (pipeline_) vkDestroyPipeline(context_->device(), pipeline_, nullptr);
-    if (renderPass_) vkDestroyRenderPass(context_->device(), renderPass_, nullptr);
-    if (layout_) vkDestroyPipelineLayout(context_->device(), layout_, nullptr);
-    if (setLayout_) vkDestroyDescriptorSetLayout(context_->device(), setLayout_, nullptr);
-    pipeline_ = VK_NULL_HANDLE;
+    if (context_ && renderPass_) vkDestroyRenderPass(context_->device(), renderPass_, nullptr);
     renderPass_ = VK_NULL_HANDLE;
-    layout_ = VK_NULL_HANDLE;
-    setLayout_ = VK_NULL_HANDLE;
-    context_ = nullptr;
 }
 
 void DepthPipeline::begin(VkCommandBuffer cmd, const DepthTarget& target, float clearDepth, VkDescriptorSet set) const
@@ -564,12 +551,9 @@ void DepthTarget::destroy()
 
 // ---------------------------------------------------------------- DescriptorSet
 
-DescriptorSet::DescriptorSet(Context& context, const ComputePipeline& pipeline) : DescriptorSet(context, pipeline.setLayout(), pipeline.bindings()) {}
-DescriptorSet::DescriptorSet(Context& context, const DepthPipeline& pipeline) : DescriptorSet(context, pipeline.setLayout(), pipeline.bindings()) {}
-
-DescriptorSet::DescriptorSet(Context& context, VkDescriptorSetLayout layout, const std::vector<VkDescriptorType>& types)
-    : context_(&context), types_(types)
+DescriptorSet::DescriptorSet(Context& context, const Pipeline& pipeline) : context_(&context), types_(pipeline.bindings())
 {
+    VkDescriptorSetLayout layout = pipeline.setLayout();
     std::vector<VkDescriptorPoolSize> sizes;
     for (VkDescriptorType t : types_) sizes.push_back({t, 1});
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};

@@ -104,33 +104,44 @@ struct PipelineDesc {
     std::vector<uint32_t> specialization; // value of specialization constant i (constant_id = i)
 };
 
-class ComputePipeline {
+// What both pipeline kinds here own: the pipeline, its layout of one descriptor set (binding i has
+// type bindings()[i]) and a push constant range, and the set layout DescriptorSet allocates from.
+class Pipeline {
 public:
-    ComputePipeline() = default;
-    ComputePipeline(Context& context, const PipelineDesc& desc);
-    ~ComputePipeline();
-    ComputePipeline(ComputePipeline&& other) noexcept;
-    ComputePipeline& operator=(ComputePipeline&& other) noexcept;
-
     VkPipeline handle() const { return pipeline_; }
     VkPipelineLayout layout() const { return layout_; }
     VkDescriptorSetLayout setLayout() const { return setLayout_; }
     const std::vector<VkDescriptorType>& bindings() const { return bindings_; }
+
+protected:
+    Pipeline() = default;
+    // The set layout and the pipeline layout, every binding and the push constants seen by `stage`;
+    // the derived kind makes pipeline_.
+    Pipeline(Context& context, const std::vector<VkDescriptorType>& bindings, VkShaderStageFlags stage, uint32_t pushConstantBytes);
+    ~Pipeline();
+    Pipeline(Pipeline&& other) noexcept;
+    Pipeline& operator=(Pipeline&& other) noexcept;
+
+    Context* context_ = nullptr;
+    VkPipeline pipeline_ = VK_NULL_HANDLE;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+
+private:
+    void destroy();
+    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+    std::vector<VkDescriptorType> bindings_;
+};
+
+class ComputePipeline : public Pipeline {
+public:
+    ComputePipeline() = default;
+    ComputePipeline(Context& context, const PipelineDesc& desc);
 
     void bind(VkCommandBuffer cmd, VkDescriptorSet set) const;
     void pushConstants(VkCommandBuffer cmd, const void* data, uint32_t bytes) const;
     // The driver's statistics of the compiled shader ("name = value; ..."), empty unless the context
     // has pipeline statistics on.
     std::string statistics() const;
-
-private:
-    void destroy();
-    Context* context_ = nullptr;
-    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
-    VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkPipeline pipeline_ = VK_NULL_HANDLE;
-    std::vector<VkDescriptorType> bindings_;
-    uint32_t pushConstantBytes_ = 0;
 };
 
 class DepthTarget;
@@ -146,7 +157,7 @@ struct DepthPipelineDesc {
     const char* name = "depth pipeline";
 };
 
-class DepthPipeline {
+class DepthPipeline : public Pipeline {
 public:
     DepthPipeline() = default;
     DepthPipeline(Context& context, const DepthPipelineDesc& desc);
@@ -154,23 +165,15 @@ public:
     DepthPipeline(DepthPipeline&& other) noexcept;
     DepthPipeline& operator=(DepthPipeline&& other) noexcept;
 
-    VkPipeline handle() const { return pipeline_; }
     VkRenderPass renderPass() const { return renderPass_; }
-    VkDescriptorSetLayout setLayout() const { return setLayout_; }
-    const std::vector<VkDescriptorType>& bindings() const { return bindings_; }
 
     // Begins the render pass over `target` (made for this pipeline), clears the depth to `clearDepth`,
     // binds the pipeline, the set and a viewport over the whole target.
     void begin(VkCommandBuffer cmd, const DepthTarget& target, float clearDepth, VkDescriptorSet set) const;
 
 private:
-    void destroy();
-    Context* context_ = nullptr;
-    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
-    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    void destroyRenderPass();
     VkRenderPass renderPass_ = VK_NULL_HANDLE;
-    VkPipeline pipeline_ = VK_NULL_HANDLE;
-    std::vector<VkDescriptorType> bindings_;
 };
 
 // A depth image as the attachment of a DepthPipeline's render pass.
@@ -196,8 +199,7 @@ private:
 class DescriptorSet {
 public:
     DescriptorSet() = default;
-    DescriptorSet(Context& context, const ComputePipeline& pipeline);
-    DescriptorSet(Context& context, const DepthPipeline& pipeline);
+    DescriptorSet(Context& context, const Pipeline& pipeline);
     ~DescriptorSet();
     DescriptorSet(DescriptorSet&& other) noexcept;
     DescriptorSet& operator=(DescriptorSet&& other) noexcept;
@@ -207,7 +209,6 @@ public:
     DescriptorSet& bind(uint32_t binding, const Image& image);
 
 private:
-    DescriptorSet(Context& context, VkDescriptorSetLayout layout, const std::vector<VkDescriptorType>& types);
     void destroy();
     Context* context_ = nullptr;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;

@@ -191,7 +191,7 @@ private:
     int splatNearEnd_ = 0; // tileStarts_ index of the near end (voxel_types.h)
     gpu::Buffer tileStarts_;
     void makeTileStarts(); // for the image size and bin capacity
-    size_t splatBinsFirst() const { return size_t(splatNearEnd_ + 2) & ~size_t(1); } // in uints, 8-byte aligned
+    size_t splatBinsFirst() const { return size_t(SPLAT_BINS_FIRST(splatNearEnd_)); } // in uints
     // raycast.comp's kSplatForm: 0 tiles, 1 the raster, 2 tiles and bins.
     uint32_t splatForm() const { return surfaceRaster_ ? 1u : splatBinCapacity_ > 0 && context_.bufferInt64Atomics() ? 2u : 0u; }
     // The surface raster (surface_raster.vert): its reversed depth image (a texel until the raster is
