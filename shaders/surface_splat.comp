@@ -28,8 +28,10 @@
 //
 // Why it is conservative: the box is the surface box grown by kMargin, more than the walk's rounding,
 // so a box the walk enters where the exact ray only grazes it still counts. The pixel centre of a ray
-// that meets the box lies in the convex hull of the box's projection, so in its bounding rectangle,
-// grown here by a pixel for the projection's rounding. Boxes crossing the plane z = kNear in front of
+// that meets the box lies in the convex hull of the box's projection: in its bounding rectangle and,
+// for a box wholly in front of the camera, on the inner side of each line of its outline (the
+// projected edges along that hull), both moved out by kOutlineSlack for the projection's rounding.
+// Boxes crossing the plane z = kNear in front of
 // the camera are clipped there: a pixel ray's point at depth z < kNear lies within kNear times the
 // corner rays' slope of the camera (nearDistance), so a surface cell's box, farther than that, has
 // no such point on any pixel ray.
@@ -162,6 +164,57 @@ shared ivec4 cellRect[64];
 shared int cellLevel[64];
 shared float cellDistance[64];
 shared uint tilesThrough[64];
+// kMode 1: each cell's box's outline on the image, as the lines of its projected edges that have the
+// whole projection on one side: a unit normal n (xy, image pixels) and the largest n.p of the
+// projection plus kOutlineSlack (z). A tile all of whose pixel centres lie beyond one of them (n.p
+// larger) has no ray that meets the box. Its bounding rectangle alone lets through the corners the
+// outline cuts off: thesis camera at 4K, the GPUs' walk, 4.93 iterations per pixel with the rectangle
+// (grown by a pixel each side), 4.22 with the outline.
+const int kOutlineEdges = 6;          // a box's projection is a hexagon at most
+const float kOutlineSlack = 0.1;      // pixels: far above the projection's rounding (~1e-3)
+shared vec3 cellOutline[64][kOutlineEdges];
+shared int cellOutlineEdges[64];
+
+// Whether the pixel centres [lo, hi] all lie beyond a line of cell `cell`'s outline.
+bool outsideOutline(uint cell, vec2 lo, vec2 hi)
+{
+    for (int k = 0; k < cellOutlineEdges[cell]; ++k) {
+        vec3 line = cellOutline[cell][k];
+        vec2 nearest = vec2(line.x > 0.0 ? lo.x : hi.x, line.y > 0.0 ? lo.y : hi.y);
+        if (dot(line.xy, nearest) > line.z) return true;
+    }
+    return false;
+}
+
+// Keeps the outline of a box whose corners (camera space, corner[k].z >= kNear) project to the
+// pixel-centre coordinates `at`: the lines of projected edges with every corner on one side. Any line
+// would do, as each holds the largest n.p over the corners; these are the ones that cut. (An edge
+// seen end on, or one through the projection, is left out.)
+void keepOutline(uint cell, vec2 at[8])
+{
+    int edges = 0;
+    for (int k = 0; k < 8; ++k)
+        for (int bit = 1; bit < 8; bit <<= 1) {
+            if ((k & bit) != 0 || edges == kOutlineEdges) continue;
+            vec2 e = at[k | bit] - at[k];
+            float length2 = dot(e, e);
+            if (length2 < 1e-6) continue;
+            vec2 n = vec2(-e.y, e.x) * inversesqrt(length2);
+            float lo = 1e30, hi = -1e30;
+            for (int q = 0; q < 8; ++q) {
+                float x = dot(n, at[q]);
+                lo = min(lo, x);
+                hi = max(hi, x);
+            }
+            float on = dot(n, at[k]), tolerance = 1e-2;
+            if (on >= hi - tolerance) {
+                cellOutline[cell][edges++] = vec3(n, hi + kOutlineSlack);
+            } else if (on <= lo + tolerance) {
+                cellOutline[cell][edges++] = vec3(-n, kOutlineSlack - lo);
+            }
+        }
+    cellOutlineEdges[cell] = edges;
+}
 
 // An occupied cell's part of the splat: a near cell's reach into the near end (then false); else the
 // level, the rectangle of its tiles and the distance its surface box writes there (false: none).
@@ -203,9 +256,24 @@ bool cellTiles(ivec3 cell, uint index, out int level, out ivec4 rect, out float 
         vec3 q = vec3((k & 1) != 0 ? hi.x : lo.x, (k & 2) != 0 ? hi.y : lo.y, (k & 4) != 0 ? hi.z : lo.z) - o;
         corner[k] = vec3(dot(q, rightScale), dot(q, upScale), dot(q, forward));
     }
+    // Pixel-centre coordinates: u = (x + 0.5) / W * 2 - 1, v = 1 - (y + 0.5) / H * 2.
+    vec2 uvToPixel = 0.5 * vec2(image), pixelOffset = uvToPixel - 0.5;
+    uvToPixel.y = -uvToPixel.y;
     vec2 uvLo = vec2(1e30), uvHi = vec2(-1e30);
-    for (int k = 0; k < 8; ++k)
-        if (corner[k].z >= kNear) include(corner[k].xy / corner[k].z, uvLo, uvHi);
+    vec2 at[8];
+    bool inFront = true;
+    for (int k = 0; k < 8; ++k) {
+        vec2 uv = corner[k].xy / corner[k].z;
+        at[k] = uv * uvToPixel + pixelOffset;
+        inFront = inFront && corner[k].z >= kNear;
+        if (corner[k].z >= kNear) include(uv, uvLo, uvHi);
+    }
+    if (kMode == 1) {
+        if (inFront)
+            keepOutline(index, at);
+        else
+            cellOutlineEdges[index] = 0;
+    }
     // Where edges cross the clip plane (the box's part in front of it is the convex hull of its
     // corners there and these points).
     for (int k = 0; k < 8; ++k)
@@ -219,11 +287,12 @@ bool cellTiles(ivec3 cell, uint index, out int level, out ivec4 rect, out float 
         }
     if (uvLo.x > uvHi.x) return false; // all behind the clip plane
 
-    // Pixel centres: u = (x + 0.5) / W * 2 - 1, v = 1 - (y + 0.5) / H * 2; one pixel more each side.
+    // The pixel centres in the rectangle, its edges moved out by the outline's slack.
     vec2 limit = vec2(image) + 2.0;
     vec2 xRange = clamp((vec2(uvLo.x, uvHi.x) + 1.0) * 0.5 * float(image.x) - 0.5, vec2(-2.0), vec2(limit.x));
     vec2 yRange = clamp((1.0 - vec2(uvHi.y, uvLo.y)) * 0.5 * float(image.y) - 0.5, vec2(-2.0), vec2(limit.y));
-    ivec2 pixelLo = ivec2(floor(vec2(xRange.x, yRange.x))) - 1, pixelHi = ivec2(ceil(vec2(xRange.y, yRange.y))) + 1;
+    ivec2 pixelLo = ivec2(ceil(vec2(xRange.x, yRange.x) - kOutlineSlack)), pixelHi = ivec2(floor(vec2(xRange.y, yRange.y) + kOutlineSlack));
+    if (any(lessThan(pixelHi, pixelLo))) return false;
     if (any(lessThan(pixelHi, ivec2(0))) || any(greaterThanEqual(pixelLo, image))) return false;
     pixelLo = max(pixelLo, ivec2(0));
     pixelHi = min(pixelHi, image - 1);
@@ -323,7 +392,10 @@ void main()
             if (tilesThrough[owner + step - 1u] <= item) owner += step;
         uint k = item - (owner > 0u ? tilesThrough[owner - 1u] : 0u);
         ivec4 r = cellRect[owner];
-        int width = r.z - r.x + 1;
-        writeTile(cellLevel[owner], r.xy + ivec2(int(k) % width, int(k) / width), cellDistance[owner], gl_WorkGroupID.x << 6 | owner);
+        int width = r.z - r.x + 1, level = cellLevel[owner];
+        ivec2 tile = r.xy + ivec2(int(k) % width, int(k) / width);
+        ivec2 shift = splatTileShift(level);
+        if (outsideOutline(owner, vec2(tile << shift), vec2(((tile + 1) << shift) - 1))) continue;
+        writeTile(level, tile, cellDistance[owner], gl_WorkGroupID.x << 6 | owner);
     }
 }

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string_view>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -234,6 +236,8 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
 Renderer::Renderer(gpu::Context& context, int width, int height)
     : context_(context), width_(width), height_(height), timestamps_(context, 7)
 {
+    const char* gpuPolicy = std::getenv("VOXEL_GPU_POLICY");
+    cpuDevice_ = context.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU && !(gpuPolicy && std::string_view(gpuPolicy) == "1");
     require(width > 0 && height > 0 && width <= 16384 && height <= 16384,
             concat("render: image size ", width, "x", height, " out of range 1..16384"));
     gpu::ImageDesc colorDesc;

@@ -202,7 +202,10 @@ private:
     gpu::Buffer tileQueueBuffer_; // the tile queue (voxel_types.h), sized for every raycast tile
     gpu::Buffer mirrorRecords_;   // a MirrorRecord per pixel, allocated by the first frame deferring mirrors
     // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
-    bool onCpuDevice() const { return context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
+    // VOXEL_GPU_POLICY=1 makes a CPU driver take the GPUs' choices, so that lavapipe counts the
+    // iterations a GPU's frame takes (docs/benchmarks.md).
+    bool onCpuDevice() const { return cpuDevice_; }
+    bool cpuDevice_ = false;
     std::deque<RaycastVariant> variants_; // a deque: lastVariant_ points into it while variants are added
     gpu::ComputePipeline raycast_, median_, splatList_, splat_, splatNear_, beamOccupancy_, beamDilation_, sunFull_, sunHeights_, sunEntities_;
     gpu::ComputePipeline beam_[2]; // without, with the per-tile entity lists
