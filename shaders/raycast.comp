@@ -4,6 +4,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
+#extension GL_EXT_control_flow_attributes : require
 #include "voxel_types.h"
 
 layout(local_size_x = RAYCAST_GROUP_X, local_size_y = RAYCAST_GROUP_Y) in;
@@ -120,22 +121,36 @@ float splatStart(ivec2 pixel, vec3 d)
     if (kSplatForm != 2 || capacity == 0u) return start;
     // The bin is the warp's tile, so its loads are the same for every lane. Its slots hold the
     // nearest boxes first (64 bits each, the reference low): the first box no nearer than the bound
-    // so far ends the search, as every later one is at least as far.
+    // so far ends the search, as every later one is at least as far. Four slots at a time, their
+    // loads issued together: one slot after another, each slot's key, then its word and box, were
+    // two round trips to memory per slot before the walk could start.
     ivec4 L = params.splatLevels[0];
     ivec2 tile = pixel >> splatTileShift(0);
     uint slots = 2u * (splatBinsFirst() + uint(tile.y * L.x + tile.x) * capacity);
     vec3 o = params.cameraPosition.xyz, invD = safeInverse(d);
-    for (uint k = 0u; k < capacity; ++k) {
-        uint distanceBits = tileStarts[slots + 2u * k + 1u];
-        if (distanceBits == ~0u || uintBitsToFloat(distanceBits) >= start) break;
-        uint reference = tileStarts[slots + 2u * k], slot = reference >> 6, cellIndex = reference & 63u;
-        uint word = splatWords[SPLAT_WORDS_FIRST + slot];
-        ivec3 cell = ivec3(word & 1023u, (word >> 10) & 1023u, word >> 20) * 4 + ivec3(cellIndex & 3u, (cellIndex >> 2) & 3u, cellIndex >> 4);
-        ivec3 boxLo, boxHi;
-        unpackSplatBox(splatBox(slot, cellIndex, true), boxLo, boxHi);
-        // Grown as the splat grows its boxes: more than the walk's rounding.
-        float entry = boxEntry(o, invD, vec3(cell * 4 + boxLo) - SPLAT_MARGIN, vec3(cell * 4 + boxHi + 1) + SPLAT_MARGIN);
-        if (entry < kHuge) start = min(start, entry);
+    for (uint first = 0u; first < capacity; first += 4u) {
+        uvec2 keys[4];
+        [[unroll]] for (uint k = 0u; k < 4u; ++k)
+            keys[k] = first + k < capacity ? uvec2(tileStarts[slots + 2u * (first + k)], tileStarts[slots + 2u * (first + k) + 1u]) : uvec2(~0u);
+        // A box no nearer than the bound cannot lower it (its entry is no nearer than its distance).
+        bool near[4];
+        uint words[4], boxes[4];
+        [[unroll]] for (uint k = 0u; k < 4u; ++k) {
+            near[k] = keys[k].y != ~0u && uintBitsToFloat(keys[k].y) < start;
+            words[k] = near[k] ? splatWords[SPLAT_WORDS_FIRST + (keys[k].x >> 6)] : 0u;
+            boxes[k] = near[k] ? splatBox(keys[k].x >> 6, keys[k].x & 63u, true) : 0u;
+        }
+        [[unroll]] for (uint k = 0u; k < 4u; ++k) {
+            if (!near[k]) continue;
+            uint word = words[k], cellIndex = keys[k].x & 63u;
+            ivec3 cell = ivec3(word & 1023u, (word >> 10) & 1023u, word >> 20) * 4 + ivec3(cellIndex & 3u, (cellIndex >> 2) & 3u, cellIndex >> 4);
+            ivec3 boxLo, boxHi;
+            unpackSplatBox(boxes[k], boxLo, boxHi);
+            // Grown as the splat grows its boxes: more than the walk's rounding.
+            float entry = boxEntry(o, invD, vec3(cell * 4 + boxLo) - SPLAT_MARGIN, vec3(cell * 4 + boxHi + 1) + SPLAT_MARGIN);
+            if (entry < kHuge) start = min(start, entry);
+        }
+        if (!near[3]) break;
     }
     return start;
 }
