@@ -58,6 +58,7 @@ layout(std430, set = 0, binding = 2) buffer TileStarts { uint tileStarts[]; };
 layout(std430, set = 0, binding = 2) buffer TileBins { uint64_t tileBins[]; }; // the same buffer, for the bins
 layout(std430, set = 0, binding = 3) buffer SplatWords { uint splatWords[]; }; // voxel_types.h
 layout(set = 0, binding = 4) uniform utexture3D worldVolume; // kMode 0
+layout(std430, set = 0, binding = 5) readonly buffer OctreeCounts { uint octreeCounts[]; }; // kMode 0: the world's count octree
 layout(push_constant) uniform NearWords { ivec4 nearWordsFirst; }; // kMode 2: the first word near the camera
 
 #include "camera_ray.glsl"
@@ -76,6 +77,29 @@ const int kSpan = 18;
 shared uint solid[(kSpan * kSpan * kSpan + 31) / 32];
 shared uint boxes[64];
 shared uint slot;
+shared uint blockOpen; // kMode 0: nonzero unless the block lies in full leaves of the count octree
+
+// kMode 0: whether the block of word `group` (its voxels and the layer around them) lies in leaves of
+// the count octree that are full, inside the volume: then it holds no surface voxel and need not be
+// read. Invocation `index` tests one of the leaves the block meets (with the thesis scene's
+// default 32^3 leaves, at most 8); more leaves than invocations count as open.
+void testBlockLeaves(ivec3 group, uint index)
+{
+    ivec3 size = params.octree.volume.xyz;
+    int shift = params.octree.leaf.x;
+    ivec3 blockLo = group * 16 - 1, blockHi = group * 16 + 16;
+    ivec3 leafLo = max(blockLo, ivec3(0)) >> shift, leaves = (min(blockHi, size - 1) >> shift) - leafLo + 1;
+    uint count = uint(leaves.x * leaves.y * leaves.z);
+    // Outside the volume counts as empty (surfaceBox), so a block that leaves it is open.
+    bool open = any(lessThan(blockLo, ivec3(0))) || any(greaterThanEqual(blockHi, size)) || count > 64u;
+    if (!open && index < count) {
+        ivec3 leaf = leafLo + ivec3(int(index) % leaves.x, (int(index) / leaves.x) % leaves.y, int(index) / (leaves.x * leaves.y));
+        ivec4 L = params.octree.levels[0];
+        ivec3 extent = min((leaf + 1) << shift, size) - (leaf << shift);
+        open = octreeCounts[L.w + leaf.x + L.x * (leaf.y + L.y * leaf.z)] != uint(extent.x * extent.y * extent.z);
+    }
+    if (open) atomicOr(blockOpen, 1u);
+}
 
 bool occupiedCell(ivec3 cell, ivec3 group, ivec3 cells)
 {
@@ -318,6 +342,11 @@ void main()
     }
     if (kMode == 2) group += nearWordsFirst.xyz;
     uint index = gl_LocalInvocationIndex;
+    if (kMode == 0) {
+        if (index == 0u) blockOpen = 0u;
+        barrier();
+        testBlockLeaves(group, index);
+    }
     if (index < 7u) {
         ivec3 g = group;
         if (index > 0u) g[int(index - 1u) >> 1] += (index & 1u) != 0u ? -1 : 1;
@@ -326,6 +355,8 @@ void main()
     }
     barrier();
     if ((words[0].x | words[0].y) == 0u) return;
+    // Full leaves all round: solid voxels with solid face neighbours only, no surface box.
+    if (kMode == 0 && blockOpen == 0u) return;
 
     ivec3 size = params.octree.volume.xyz;
     ivec3 cells = (size + 3) >> 2;

@@ -477,6 +477,30 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
             compare(blockTally, world, volume, camera, 88, 56, 1, "solid block camera");
         }
     }
+    // Faces on word and leaf boundaries: a block [16, 48)^3 and a world solid to its edges, with
+    // leaves of 8 and 32. Their surface voxels lie in words whose own leaves are full, so the word
+    // list must see the empty layer beyond the word (or the volume's edge) to list them.
+    for (int leaf : {8, 32}) {
+        for (bool toTheEdges : {false, true}) {
+            StartProofTally alignedTally;
+            VoxelVolume volume(toTheEdges ? glm::ivec3(48, 64, 48) : glm::ivec3(64, 64, 64));
+            glm::ivec3 lo = toTheEdges ? glm::ivec3(0) : glm::ivec3(16), hi = toTheEdges ? volume.size() : glm::ivec3(48);
+            for (int z = lo.z; z < hi.z; ++z)
+                for (int y = lo.y; y < hi.y; ++y)
+                    for (int x = lo.x; x < hi.x; ++x) volume.set({x, y, z}, 2);
+            GpuWorld world(context(), {volume.size(), leaf, false});
+            world.upload(volume);
+            world.uploadPalette(palette);
+            glm::vec3 centre = glm::vec3(volume.size()) * 0.5f;
+            for (glm::vec3 from : {glm::vec3(-1.0f, 0.3f, 0.2f), glm::vec3(0.2f, 1.0f, -0.3f), glm::vec3(0.4f, -0.3f, 1.0f), glm::vec3(0.6f, 0.5f, -0.7f)}) {
+                Camera camera;
+                camera.position = centre + glm::normalize(from) * 70.0f;
+                camera.lookAt = centre;
+                compare(alignedTally, world, volume, camera, 88, 56, 1,
+                        std::string(toTheEdges ? "world solid to its edges" : "word-aligned block") + ", leaves of " + std::to_string(leaf));
+            }
+        }
+    }
 }
 
 // The tile queue (lavapipe's default) sends the tiles the beam pass proved to see only sky to the sky

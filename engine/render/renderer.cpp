@@ -279,7 +279,7 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     auto splatDesc = [](uint32_t mode, const char* name) {
         return gpu::PipelineDesc{spirv_surface_splat,
                                  {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                  VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE},
+                                  VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                                  sizeof(glm::ivec4),
                                  name,
                                  {mode}};
@@ -427,7 +427,7 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
                                               gpu::MemoryUsage::DeviceLocal, "surface splat words"});
     bound.set.bind(21, bound.splatWords);
     bound.splatSet = gpu::DescriptorSet(context_, splat_);
-    bound.splatSet.bind(0, params_).bind(1, world.occupancyWords()).bind(2, tileStarts_).bind(3, bound.splatWords).bind(4, world.current());
+    bound.splatSet.bind(0, params_).bind(1, world.occupancyWords()).bind(2, tileStarts_).bind(3, bound.splatWords).bind(4, world.current()).bind(5, world.octreeCounts());
 
     // Scratch of the rebuilds (the beam pyramid's occupancy rows, then the sun map's full cells): each
     // build writes and reads it within the frame's rebuild passes, so one buffer serves both.
