@@ -120,10 +120,10 @@ float splatStart(ivec2 pixel, vec3 d)
     uint capacity = uint(params.splat.w);
     if (kSplatForm != 2 || capacity == 0u) return start;
     // The bin is the warp's tile, so its loads are the same for every lane. Its slots hold the
-    // nearest boxes first (64 bits each, the reference low): the first box no nearer than the bound
-    // so far ends the search, as every later one is at least as far. Four slots at a time, their
-    // loads issued together: one slot after another, each slot's key, then its word and box, were
-    // two round trips to memory per slot before the walk could start.
+    // nearest boxes first (64 bits each, the reference low): a box no nearer than the bound cannot
+    // lower it (its entry is no nearer than its distance), nor can any after it. Four slots at a
+    // time, their loads issued together: one slot after another, each slot's key, then its word and
+    // box, were two round trips to memory per slot before the walk could start.
     ivec4 L = params.splatLevels[0];
     ivec2 tile = pixel >> splatTileShift(0);
     uint slots = 2u * (splatBinsFirst() + uint(tile.y * L.x + tile.x) * capacity);
@@ -132,7 +132,6 @@ float splatStart(ivec2 pixel, vec3 d)
         uvec2 keys[4];
         [[unroll]] for (uint k = 0u; k < 4u; ++k)
             keys[k] = first + k < capacity ? uvec2(tileStarts[slots + 2u * (first + k)], tileStarts[slots + 2u * (first + k) + 1u]) : uvec2(~0u);
-        // A box no nearer than the bound cannot lower it (its entry is no nearer than its distance).
         bool near[4];
         uint words[4], boxes[4];
         [[unroll]] for (uint k = 0u; k < 4u; ++k) {
