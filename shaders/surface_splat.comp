@@ -46,6 +46,7 @@
 #extension GL_EXT_samplerless_texture_functions : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
+#extension GL_EXT_control_flow_attributes : require
 #include "voxel_types.h"
 
 layout(local_size_x = 64) in;
@@ -145,39 +146,6 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 {
     lo = min(lo, uv);
     hi = max(hi, uv);
-}
-
-// Writes a box's distance into tile `at` of `level`; at level 0 with bins (voxel_types.h) the box
-// (`reference`: its list slot and cell) goes into the tile's bin instead, where the raycast takes
-// each ray's exact entry into it. (Where each tile's cone of rays could first meet the box,
-// coneEntry per tile, saved 5-7% of the primary rays' iterations at the thesis camera and 1% at
-// ground cameras, but made the pass twice as long: an H200's frame took 3.6-4.5% longer at 4K, 6.6%
-// at 1920x1088, the per-level half-angle included.)
-void writeTile(int level, ivec2 at, float distance, uint reference)
-{
-    ivec4 L = params.splatLevels[level];
-    uint tile = uint(at.y * L.x + at.x);
-    // (A key holds 26 bits of the box's list slot; a word listed later than that writes its tiles.)
-    uint capacity = level == 0 && gl_WorkGroupID.x < (1u << 26) ? uint(params.splat.w) : 0u;
-    if (capacity > 0u) {
-        // An insertion through the bin's slots, nearest first: each slot keeps the smaller of what
-        // it holds and what comes, and the larger goes on, so the slots end up holding the bin's
-        // nearest boxes in order whatever order the boxes come in; what passes the last slot writes
-        // its distance into the tile.
-        uint first = splatBinsFirst() + tile * capacity;
-        uint64_t key = packUint2x32(uvec2(reference, floatBitsToUint(distance)));
-        // The slots are in ascending order at every moment and only ever decrease, so a key above
-        // the last slot's value, however old the read, would pass every slot: it goes to the tile
-        // at once.
-        if (key > tileBins[first + capacity - 1u]) capacity = 0u;
-        for (uint k = 0u; k < capacity; ++k) {
-            uint64_t held = atomicMin(tileBins[first + k], key);
-            if (held == ~0ul) return; // the slot was empty
-            key = max(key, held);
-        }
-        distance = uintBitsToFloat(unpackUint2x32(key).y);
-    }
-    atomicMin(tileStarts[L.z + tile], floatBitsToUint(distance));
 }
 
 // kMode 1: the tiles each cell of the group writes, a rectangle [rect.xy, rect.zw] of its level's
@@ -415,18 +383,68 @@ void main()
         tilesThrough[index] += before;
         barrier();
     }
-    // Item k of the group's writes belongs to the first cell whose running sum passes k.
+    // Item k of the group's writes belongs to the first cell whose running sum passes k; it writes
+    // the cell's box's distance into one tile. At level 0 with bins (voxel_types.h) the box (its
+    // list slot and cell) goes into the tile's bin instead, where the raycast takes each ray's exact
+    // entry into it: an insertion through the bin's slots, nearest first, each slot keeping the
+    // smaller of what it holds and what comes and the larger going on, so that the slots end up
+    // holding the bin's nearest boxes in order whatever order the boxes come in; what passes the
+    // last slot writes its distance into the tile. An invocation takes its items kBatch at a time
+    // and runs their insertions side by side, slot by slot, so that the round trips of their atomics
+    // overlap. (Where each tile's cone of rays could first meet the box, coneEntry per tile, saved
+    // 5-7% of the primary rays' iterations at the thesis camera and 1% at ground cameras, but made
+    // the pass twice as long: an H200's frame took 3.6-4.5% longer at 4K, 6.6% at 1920x1088.)
+    const uint kBatch = 4u;
     uint total = tilesThrough[63];
-    for (uint item = index; item < total; item += 64u) {
-        uint owner = 0u;
-        for (uint step = 32u; step > 0u; step >>= 1)
-            if (tilesThrough[owner + step - 1u] <= item) owner += step;
-        uint k = item - (owner > 0u ? tilesThrough[owner - 1u] : 0u);
-        ivec4 r = cellRect[owner];
-        int width = r.z - r.x + 1, level = cellLevel[owner];
-        ivec2 tile = r.xy + ivec2(int(k) % width, int(k) / width);
-        ivec2 shift = splatTileShift(level);
-        if (outsideOutline(owner, vec2(tile << shift), vec2(((tile + 1) << shift) - 1))) continue;
-        writeTile(level, tile, cellDistance[owner], gl_WorkGroupID.x << 6 | owner);
+    uint capacity = uint(params.splat.w);
+    for (uint base = index; base < total; base += 64u * kBatch) {
+        uint tileIndex[kBatch], binFirst[kBatch], slots[kBatch];
+        uint64_t key[kBatch];
+        bool writes[kBatch];
+        [[unroll]] for (uint j = 0u; j < kBatch; ++j) {
+            uint item = base + 64u * j;
+            writes[j] = false;
+            slots[j] = 0u;
+            tileIndex[j] = 0u;
+            binFirst[j] = 0u;
+            key[j] = 0ul;
+            if (item >= total) continue;
+            uint owner = 0u;
+            for (uint step = 32u; step > 0u; step >>= 1)
+                if (tilesThrough[owner + step - 1u] <= item) owner += step;
+            uint k = item - (owner > 0u ? tilesThrough[owner - 1u] : 0u);
+            ivec4 r = cellRect[owner];
+            int width = r.z - r.x + 1, level = cellLevel[owner];
+            ivec2 tile = r.xy + ivec2(int(k) % width, int(k) / width);
+            ivec2 shift = splatTileShift(level);
+            if (outsideOutline(owner, vec2(tile << shift), vec2(((tile + 1) << shift) - 1))) continue;
+            ivec4 L = params.splatLevels[level];
+            uint inLevel = uint(tile.y * L.x + tile.x);
+            writes[j] = true;
+            tileIndex[j] = uint(L.z) + inLevel;
+            key[j] = packUint2x32(uvec2(gl_WorkGroupID.x << 6 | owner, floatBitsToUint(cellDistance[owner])));
+            // (A key holds 26 bits of the box's list slot; a word listed later than that writes its
+            // tiles.) The slots are in ascending order at every moment and only ever decrease, so a
+            // key above the last slot's value, however old the read, would pass every slot: it goes
+            // to the tile at once.
+            if (level == 0 && capacity > 0u && gl_WorkGroupID.x < (1u << 26)) {
+                binFirst[j] = splatBinsFirst() + inLevel * capacity;
+                if (key[j] <= tileBins[binFirst[j] + capacity - 1u]) slots[j] = capacity;
+            }
+        }
+        for (uint k = 0u; k < capacity; ++k) {
+            [[unroll]] for (uint j = 0u; j < kBatch; ++j) {
+                if (k >= slots[j]) continue;
+                uint64_t held = atomicMin(tileBins[binFirst[j] + k], key[j]);
+                if (held == ~0ul) {
+                    writes[j] = false; // the slot was empty
+                    slots[j] = 0u;
+                } else {
+                    key[j] = max(key[j], held);
+                }
+            }
+        }
+        [[unroll]] for (uint j = 0u; j < kBatch; ++j)
+            if (writes[j]) atomicMin(tileStarts[tileIndex[j]], unpackUint2x32(key[j]).y);
     }
 }
