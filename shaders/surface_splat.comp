@@ -15,10 +15,11 @@
 // hold; +inf: it meets none there. With bins (opt-in, Renderer::setSplatBins) a box goes into each
 // level-0 tile's bin instead, which keeps the tile's nearest boxes (voxel_types.h); only those past
 // its capacity write the tile, and the raycast bounds each ray by its exact entry into the boxes of
-// its bin besides. (Thesis camera at 4K, the GPUs' walk: 2.97 iterations per pixel with 8 boxes a
-// bin, 3.12 with 4, 4.93 with none; the first boxes to come instead of the nearest: 3.58 with 8. But
-// an H200's frame: 0.571 ms with 8, 0.468 with 4, 0.423 with none; the bins' insertions made this
-// pass 0.21 ms against 0.04.)
+// its bin besides. (Session 18, thesis camera at 4K, the GPUs' walk: 2.97 iterations per pixel with
+// 8 boxes a bin, 3.12 with 4, 4.93 with none; the first boxes to come instead of the nearest: 3.58
+// with 8. But an H200's frame: 0.571 ms with 8, 0.468 with 4, 0.423 with none; the bins' insertions
+// made this pass 0.21 ms against 0.04. Session 19's batched insertions still lose: H100, 4K, 0.474
+// ms with 2 boxes against 0.446 with none.)
 // (Writing the near cells' distances into every tile instead, as this pass first did, gave nothing
 // for a camera a few voxels above the ground: its cell's box holds the camera. With the near end,
 // lavapipe's count for ground cameras on a terrain: 12-18% fewer iterations; the bench's camera 1.5
@@ -28,13 +29,14 @@
 //
 // Why it is conservative: the box is the surface box grown by kMargin, more than the walk's rounding,
 // so a box the walk enters where the exact ray only grazes it still counts. The pixel centre of a ray
-// that meets the box lies in the convex hull of the box's projection: in its bounding rectangle and,
-// for a box wholly in front of the camera, on the inner side of each line of its outline (the
-// projected edges along that hull), both moved out by kOutlineSlack for the projection's rounding.
-// Boxes crossing the plane z = kNear in front of
-// the camera are clipped there: a pixel ray's point at depth z < kNear lies within kNear times the
-// corner rays' slope of the camera (nearDistance), so a surface cell's box, farther than that, has
-// no such point on any pixel ray.
+// that meets the box lies in the convex hull of the box's projection, so in its bounding rectangle,
+// moved out here by kRectangleSlack for the projection's rounding. (The hull's own edges, kept per
+// cell in shared memory, cut the iterations further, 4.22 per pixel against 4.62 at 4K, but cost
+// more than they saved: H200, 4K, the pass 0.082 against 0.058 ms and the frame 0.419 against 0.416
+// in builds that differ only in them; see docs/benchmarks.md, session 19.) Boxes crossing the plane
+// z = kNear in front of the camera are clipped there: a pixel ray's point at depth z < kNear lies
+// within kNear times the corner rays' slope of the camera (nearDistance), so a surface cell's box,
+// farther than that, has no such point on any pixel ray.
 //
 // One workgroup per level-0 word (a group of 4x4x4 cells), one invocation per cell, in three forms
 // (kMode): listing the words that hold a surface voxel with their cells' surface boxes (after the
@@ -74,9 +76,16 @@ shared uvec2 words[7];
 // kMode 0: the solid voxels of the word's 16^3 and of the face layers around it, a bit each (18^3
 // bits, x fastest, from the voxel at the word's corner minus one); its cells' surface boxes; where
 // the list put the word.
+//
+// Each form sizes only its own shared arrays (the others get one element), since a driver allocates
+// every array a shader declares: 4.6 KB more of them for kMode 1 took the list pass from 0.88 to
+// 1.55 ms (H100, 512^3).
+const int kListCells = kMode == 0 ? 64 : 1;  // kMode 0's arrays
+const int kSplatCells = kMode == 1 ? 64 : 1; // kMode 1's arrays
 const int kSpan = 18;
-shared uint solid[(kSpan * kSpan * kSpan + 31) / 32];
-shared uint boxes[64];
+const float kRectangleSlack = 0.1; // pixels: far above the projection's rounding (~1e-3)
+shared uint solid[kMode == 0 ? (kSpan * kSpan * kSpan + 31) / 32 : 1];
+shared uint boxes[kListCells];
 shared uint slot;
 shared uint blockOpen; // kMode 0: nonzero unless the block lies in full leaves of the count octree
 
@@ -152,62 +161,11 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 // tiles, and the running sum of their counts over the cells (inclusive), so that the group spreads
 // the writes over all its invocations (a near box spans many tiles, most cells of a word none; an
 // H200's 4K pass: 0.040 against 0.050 ms with each cell writing its own).
-shared ivec4 cellRect[64];
-shared int cellLevel[64];
-shared float cellDistance[64];
-shared uint tilesThrough[64];
-// kMode 1: each cell's box's outline on the image, as the lines of its projected edges that have the
-// whole projection on one side: a unit normal n (xy, image pixels) and the largest n.p of the
-// projection plus kOutlineSlack (z). A tile all of whose pixel centres lie beyond one of them (n.p
-// larger) has no ray that meets the box. Its bounding rectangle alone lets through the corners the
-// outline cuts off: thesis camera at 4K, the GPUs' walk, 4.93 iterations per pixel with the rectangle
-// (grown by a pixel each side), 4.22 with the outline.
-const int kOutlineEdges = 6;          // a box's projection is a hexagon at most
-const float kOutlineSlack = 0.1;      // pixels: far above the projection's rounding (~1e-3)
-shared vec3 cellOutline[64][kOutlineEdges];
-shared int cellOutlineEdges[64];
-
-// Whether the pixel centres [lo, hi] all lie beyond a line of cell `cell`'s outline.
-bool outsideOutline(uint cell, vec2 lo, vec2 hi)
-{
-    for (int k = 0; k < cellOutlineEdges[cell]; ++k) {
-        vec3 line = cellOutline[cell][k];
-        vec2 nearest = vec2(line.x > 0.0 ? lo.x : hi.x, line.y > 0.0 ? lo.y : hi.y);
-        if (dot(line.xy, nearest) > line.z) return true;
-    }
-    return false;
-}
-
-// Keeps the outline of a box whose corners (camera space, corner[k].z >= kNear) project to the
-// pixel-centre coordinates `at`: the lines of projected edges with every corner on one side. Any line
-// would do, as each holds the largest n.p over the corners; these are the ones that cut. (An edge
-// seen end on, or one through the projection, is left out.)
-void keepOutline(uint cell, vec2 at[8])
-{
-    int edges = 0;
-    for (int k = 0; k < 8; ++k)
-        for (int bit = 1; bit < 8; bit <<= 1) {
-            if ((k & bit) != 0 || edges == kOutlineEdges) continue;
-            vec2 e = at[k | bit] - at[k];
-            float length2 = dot(e, e);
-            if (length2 < 1e-6) continue;
-            vec2 n = vec2(-e.y, e.x) * inversesqrt(length2);
-            float lo = 1e30, hi = -1e30;
-            for (int q = 0; q < 8; ++q) {
-                float x = dot(n, at[q]);
-                lo = min(lo, x);
-                hi = max(hi, x);
-            }
-            float on = dot(n, at[k]), tolerance = 1e-2;
-            if (on >= hi - tolerance) {
-                cellOutline[cell][edges++] = vec3(n, hi + kOutlineSlack);
-            } else if (on <= lo + tolerance) {
-                cellOutline[cell][edges++] = vec3(-n, kOutlineSlack - lo);
-            }
-        }
-    cellOutlineEdges[cell] = edges;
-}
-
+shared ivec4 cellRect[kSplatCells];
+shared int cellLevel[kSplatCells];
+shared float cellDistance[kSplatCells];
+shared uint tilesThrough[kSplatCells];
+shared uint groupLevels; // the levels the group's cells write into (tileStarts[splat.y + 1] gathers them)
 // An occupied cell's part of the splat: a near cell's reach into the near end (then false); else the
 // level, the rectangle of its tiles and the distance its surface box writes there (false: none).
 bool cellTiles(ivec3 cell, uint index, out int level, out ivec4 rect, out float distance)
@@ -248,24 +206,9 @@ bool cellTiles(ivec3 cell, uint index, out int level, out ivec4 rect, out float 
         vec3 q = vec3((k & 1) != 0 ? hi.x : lo.x, (k & 2) != 0 ? hi.y : lo.y, (k & 4) != 0 ? hi.z : lo.z) - o;
         corner[k] = vec3(dot(q, rightScale), dot(q, upScale), dot(q, forward));
     }
-    // Pixel-centre coordinates: u = (x + 0.5) / W * 2 - 1, v = 1 - (y + 0.5) / H * 2.
-    vec2 uvToPixel = 0.5 * vec2(image), pixelOffset = uvToPixel - 0.5;
-    uvToPixel.y = -uvToPixel.y;
     vec2 uvLo = vec2(1e30), uvHi = vec2(-1e30);
-    vec2 at[8];
-    bool inFront = true;
-    for (int k = 0; k < 8; ++k) {
-        vec2 uv = corner[k].xy / corner[k].z;
-        at[k] = uv * uvToPixel + pixelOffset;
-        inFront = inFront && corner[k].z >= kNear;
-        if (corner[k].z >= kNear) include(uv, uvLo, uvHi);
-    }
-    if (kMode == 1) {
-        if (inFront)
-            keepOutline(index, at);
-        else
-            cellOutlineEdges[index] = 0;
-    }
+    for (int k = 0; k < 8; ++k)
+        if (corner[k].z >= kNear) include(corner[k].xy / corner[k].z, uvLo, uvHi);
     // Where edges cross the clip plane (the box's part in front of it is the convex hull of its
     // corners there and these points).
     for (int k = 0; k < 8; ++k)
@@ -279,11 +222,14 @@ bool cellTiles(ivec3 cell, uint index, out int level, out ivec4 rect, out float 
         }
     if (uvLo.x > uvHi.x) return false; // all behind the clip plane
 
-    // The pixel centres in the rectangle, its edges moved out by the outline's slack.
+    // The pixel centres in the rectangle, its edges moved out by kRectangleSlack. (Session 18 took
+    // the pixels around it besides, a pixel more each side: with 8x4-pixel tiles many more tiles,
+    // none of whose rays meet the box. Thesis camera at 4K, the GPUs' walk: 4.62 iterations per
+    // pixel against 4.93; H100, 0.397 against 0.424 ms.)
     vec2 limit = vec2(image) + 2.0;
     vec2 xRange = clamp((vec2(uvLo.x, uvHi.x) + 1.0) * 0.5 * float(image.x) - 0.5, vec2(-2.0), vec2(limit.x));
     vec2 yRange = clamp((1.0 - vec2(uvHi.y, uvLo.y)) * 0.5 * float(image.y) - 0.5, vec2(-2.0), vec2(limit.y));
-    ivec2 pixelLo = ivec2(ceil(vec2(xRange.x, yRange.x) - kOutlineSlack)), pixelHi = ivec2(floor(vec2(xRange.y, yRange.y) + kOutlineSlack));
+    ivec2 pixelLo = ivec2(ceil(vec2(xRange.x, yRange.x) - kRectangleSlack)), pixelHi = ivec2(floor(vec2(xRange.y, yRange.y) + kRectangleSlack));
     if (any(lessThan(pixelHi, pixelLo))) return false;
     if (any(lessThan(pixelHi, ivec2(0))) || any(greaterThanEqual(pixelLo, image))) return false;
     pixelLo = max(pixelLo, ivec2(0));
@@ -315,6 +261,7 @@ void main()
         barrier();
         testBlockLeaves(group, index);
     }
+    if (index == 0u) groupLevels = 0u;
     if (index < 7u) {
         ivec3 g = group;
         if (index > 0u) g[int(index - 1u) >> 1] += (index & 1u) != 0u ? -1 : 1;
@@ -376,7 +323,9 @@ void main()
     cellLevel[index] = level;
     cellDistance[index] = distance;
     tilesThrough[index] = writes ? uint((rect.z - rect.x + 1) * (rect.w - rect.y + 1)) : 0u;
+    if (writes) atomicOr(groupLevels, 1u << level);
     barrier();
+    if (index == 0u && groupLevels != 0u) atomicOr(tileStarts[params.splat.y + 1], groupLevels);
     for (uint offset = 1u; offset < 64u; offset <<= 1) {
         uint before = index >= offset ? tilesThrough[index - offset] : 0u;
         barrier();
@@ -395,7 +344,7 @@ void main()
     // 5-7% of the primary rays' iterations at the thesis camera and 1% at ground cameras, but made
     // the pass twice as long: an H200's frame took 3.6-4.5% longer at 4K, 6.6% at 1920x1088.)
     const uint kBatch = 4u;
-    uint total = tilesThrough[63];
+    uint total = tilesThrough[kSplatCells - 1];
     uint capacity = uint(params.splat.w);
     for (uint base = index; base < total; base += 64u * kBatch) {
         uint tileIndex[kBatch], binFirst[kBatch], slots[kBatch];
@@ -416,8 +365,6 @@ void main()
             ivec4 r = cellRect[owner];
             int width = r.z - r.x + 1, level = cellLevel[owner];
             ivec2 tile = r.xy + ivec2(int(k) % width, int(k) / width);
-            ivec2 shift = splatTileShift(level);
-            if (outsideOutline(owner, vec2(tile << shift), vec2(((tile + 1) << shift) - 1))) continue;
             ivec4 L = params.splatLevels[level];
             uint inLevel = uint(tile.y * L.x + tile.x);
             writes[j] = true;

@@ -587,12 +587,12 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     timestamps_.write(cmd, 6);
     if (splat) {
-        // Every tile starts at +inf, the near end at 0 and every bin empty (~0); the previous frame's
-        // raycast read them, so the clear waits for it. The raster keeps its bounds in its depth
+        // Every tile starts at +inf, the near end and the levels written at 0 and every bin empty
+        // (~0); the previous frame's raycast read them, so the clear waits for it. The raster keeps its bounds in its depth
         // image, cleared by its pass.
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 0, nullptr);
         if (!surfaceRaster_) vkCmdFillBuffer(cmd, tileStarts_.handle(), 0, VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 0x7f800000u);
-        vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), sizeof(uint32_t), 0u);
+        vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 2 * sizeof(uint32_t), 0u);
         if (params.splat.w > 0) vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatBinsFirst()) * sizeof(uint32_t), VK_WHOLE_SIZE, ~0u);
         gpu::computeBarrier(cmd);
         if (surfaceRaster_) {

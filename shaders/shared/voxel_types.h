@@ -74,8 +74,9 @@
  * at most that many. A ray's bound is the smallest of its tiles at every level. After the pyramid,
  * tileStarts[splat.y] holds the near end (float bits, atomicMax, 0: none): how far the boxes of the
  * occupied cells next to the camera reach, cells that write no bound; rays walk from the camera to
- * it before they jump to their bound. Then the bins (splat.w > 0): from the first even index after
- * the near end (SPLAT_BINS_FIRST), splat.w = Renderer::setSplatBins's capacity
+ * it before they jump to their bound. tileStarts[splat.y + 1] holds the levels the splat wrote (bit k:
+ * level k, atomicOr): a ray reads only those. Then the bins (splat.w > 0): from the first even index
+ * after that (SPLAT_BINS_FIRST), splat.w = Renderer::setSplatBins's capacity
  * (at most SPLAT_MAX_BIN_CAPACITY) 64-bit slots per level-0 tile, in the tiles' order, each the
  * key of one surface box, ~0 where empty:
  *
@@ -109,7 +110,7 @@
 #define SPLAT_LEVEL_SPAN 16
 #define SPLAT_MAX_LEVELS 12
 #define SPLAT_MAX_BIN_CAPACITY 16 /* surface boxes a level-0 tile may list for its rays' exact entries */
-#define SPLAT_BINS_FIRST(nearEnd) (((nearEnd) + 2) & ~1) /* tileStarts index of the first bin: 8-byte aligned */
+#define SPLAT_BINS_FIRST(nearEnd) (((nearEnd) + 3) & ~1) /* tileStarts index of the first bin: 8-byte aligned, after the levels written */
 #define SPLAT_LEVEL_SHIFT 1
 #define SUN_CELL_TEXELS 4               /* sun height map texels per side of a sun grid cell (shadow rays' entity lists) */
 
