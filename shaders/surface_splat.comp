@@ -83,7 +83,6 @@ shared uvec2 words[7];
 const int kListCells = kMode == 0 ? 64 : 1;  // kMode 0's arrays
 const int kSplatCells = kMode == 1 ? 64 : 1; // kMode 1's arrays
 const int kSpan = 18;
-const float kRectangleSlack = 0.1; // pixels: far above the projection's rounding (~1e-3)
 shared uint solid[kMode == 0 ? (kSpan * kSpan * kSpan + 31) / 32 : 1];
 shared uint boxes[kListCells];
 shared uint slot;
@@ -161,6 +160,7 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 // tiles, and the running sum of their counts over the cells (inclusive), so that the group spreads
 // the writes over all its invocations (a near box spans many tiles, most cells of a word none; an
 // H200's 4K pass: 0.040 against 0.050 ms with each cell writing its own).
+const float kRectangleSlack = 0.1; // pixels a cell's rectangle reaches past its box's projection: far above the rounding (~1e-3)
 shared ivec4 cellRect[kSplatCells];
 shared int cellLevel[kSplatCells];
 shared float cellDistance[kSplatCells];
