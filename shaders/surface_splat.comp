@@ -97,7 +97,7 @@ void testBlockLeaves(ivec3 group, uint index)
     ivec3 size = params.octree.volume.xyz;
     int shift = params.octree.leaf.x;
     ivec3 blockLo = group * 16 - 1, blockHi = group * 16 + 16;
-    ivec3 leafLo = max(blockLo, ivec3(0)) >> shift, leaves = (min(blockHi, size - 1) >> shift) - leafLo + 1;
+    ivec3 leafLo = blockLo >> shift, leaves = (blockHi >> shift) - leafLo + 1;
     uint count = uint(leaves.x * leaves.y * leaves.z);
     // Outside the volume counts as empty (surfaceBox), so a block that leaves it is open.
     bool open = any(lessThan(blockLo, ivec3(0))) || any(greaterThanEqual(blockHi, size)) || count > 64u;
@@ -349,10 +349,10 @@ void main()
     for (uint base = index; base < total; base += 64u * kBatch) {
         uint tileIndex[kBatch], binFirst[kBatch], slots[kBatch];
         uint64_t key[kBatch];
-        bool writes[kBatch];
+        bool writesTile[kBatch];
         [[unroll]] for (uint j = 0u; j < kBatch; ++j) {
             uint item = base + 64u * j;
-            writes[j] = false;
+            writesTile[j] = false;
             slots[j] = 0u;
             tileIndex[j] = 0u;
             binFirst[j] = 0u;
@@ -367,7 +367,7 @@ void main()
             ivec2 tile = r.xy + ivec2(int(k) % width, int(k) / width);
             ivec4 L = params.splatLevels[level];
             uint inLevel = uint(tile.y * L.x + tile.x);
-            writes[j] = true;
+            writesTile[j] = true;
             tileIndex[j] = uint(L.z) + inLevel;
             key[j] = packUint2x32(uvec2(gl_WorkGroupID.x << 6 | owner, floatBitsToUint(cellDistance[owner])));
             // (A key holds 26 bits of the box's list slot; a word listed later than that writes its
@@ -384,7 +384,7 @@ void main()
                 if (k >= slots[j]) continue;
                 uint64_t held = atomicMin(tileBins[binFirst[j] + k], key[j]);
                 if (held == ~0ul) {
-                    writes[j] = false; // the slot was empty
+                    writesTile[j] = false; // the slot was empty
                     slots[j] = 0u;
                 } else {
                     key[j] = max(key[j], held);
@@ -392,6 +392,6 @@ void main()
             }
         }
         [[unroll]] for (uint j = 0u; j < kBatch; ++j)
-            if (writes[j]) atomicMin(tileStarts[tileIndex[j]], unpackUint2x32(key[j]).y);
+            if (writesTile[j]) atomicMin(tileStarts[tileIndex[j]], unpackUint2x32(key[j]).y);
     }
 }

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "core/env.h"
 #include "core/error.h"
 #include "core/log.h"
 
@@ -31,12 +32,6 @@ VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBits
 {
     static_cast<Context*>(user)->onValidationMessage(severity, data->pMessage ? data->pMessage : "");
     return VK_FALSE;
-}
-
-bool envFlag(const char* name)
-{
-    const char* v = std::getenv(name);
-    return v && *v && std::strcmp(v, "0") != 0;
 }
 
 bool hasLayer(const char* name)

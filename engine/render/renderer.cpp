@@ -3,9 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <string_view>
 
+#include "core/env.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "shaders/beam_comp.h"
@@ -236,8 +235,7 @@ gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool enti
 Renderer::Renderer(gpu::Context& context, int width, int height)
     : context_(context), width_(width), height_(height), timestamps_(context, 7)
 {
-    const char* gpuPolicy = std::getenv("VOXEL_GPU_POLICY");
-    cpuDevice_ = context.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU && !(gpuPolicy && std::string_view(gpuPolicy) == "1");
+    cpuDevice_ = context.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU && !envFlag("VOXEL_GPU_POLICY");
     require(width > 0 && height > 0 && width <= 16384 && height <= 16384,
             concat("render: image size ", width, "x", height, " out of range 1..16384"));
     gpu::ImageDesc colorDesc;
@@ -588,8 +586,8 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     timestamps_.write(cmd, 6);
     if (splat) {
         // Every tile starts at +inf, the near end and the levels written at 0 and every bin empty
-        // (~0); the previous frame's raycast read them, so the clear waits for it. The raster keeps its bounds in its depth
-        // image, cleared by its pass.
+        // (~0); the previous frame's raycast read them, so the clear waits for it. The raster keeps
+        // its bounds in its depth image, cleared by its pass.
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 0, nullptr);
         if (!surfaceRaster_) vkCmdFillBuffer(cmd, tileStarts_.handle(), 0, VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 0x7f800000u);
         vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 2 * sizeof(uint32_t), 0u);
