@@ -1,7 +1,7 @@
 # Voxel engine: one project, libraries per domain folder (one-way dependencies:
 # core <- gpu <- voxel <- render/edit/physics <- io <- tools/game/tests).
 cmake_minimum_required(VERSION 3.25)
-project(voxel_engine VERSION 0.1.0 LANGUAGES CXX)
+project(voxel_engine VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -49,6 +49,7 @@ function(voxel_library name folder)
 endfunction()
 
 voxel_library(voxel_core core Threads::Threads)
+target_include_directories(voxel_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_include_directories(voxel_core SYSTEM PUBLIC /usr/include/stb)
 voxel_library(voxel_gpu gpu voxel_core Vulkan::Vulkan)
 voxel_library(voxel_grid voxel voxel_core)
@@ -79,9 +80,14 @@ else()
   target_sources(voxel_io PRIVATE ${vdb_stub})
 endif()
 
+# The public API (include/voxel/): voxel::Engine over everything below.
+voxel_library(voxel_engine api voxel_io voxel_render voxel_edit voxel_physics)
+target_compile_definitions(voxel_engine PRIVATE VOXEL_VERSION_MAJOR=${PROJECT_VERSION_MAJOR} VOXEL_VERSION_MINOR=${PROJECT_VERSION_MINOR}
+                                               VOXEL_VERSION_PATCH=${PROJECT_VERSION_PATCH})
+
 file(GLOB tool_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
 add_executable(voxel ${tool_sources})
-target_link_libraries(voxel PRIVATE voxel_io voxel_render voxel_edit voxel_physics)
+target_link_libraries(voxel PRIVATE voxel_engine)
 
 if(VOXEL_BUILD_GAME)
   find_library(GLFW_LIBRARY glfw)
@@ -99,9 +105,9 @@ if(VOXEL_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
   add_executable(voxel_tests ${test_sources})
-  target_link_libraries(voxel_tests PRIVATE voxel_io voxel_render voxel_edit voxel_physics GTest::gtest GTest::gtest_main)
+  target_link_libraries(voxel_tests PRIVATE voxel_engine GTest::gtest GTest::gtest_main)
   target_compile_definitions(voxel_tests PRIVATE
-    VOXEL_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    VOXEL_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
     VOXEL_TOOL_PATH="$<TARGET_FILE:voxel>")
   include(GoogleTest)
   gtest_discover_tests(voxel_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -68,32 +68,44 @@ bool nearSolid(int level, ivec3 cell)
     return ((word >> (q.x & 31)) & 1u) != 0u;
 }
 
-// Bits of the cells [a, b] (0..3 on each axis) of one 4x4x4 group, as the word's two halves.
+// Bits of the cells [a, b] (0..3 on each axis) of one 4x4x4 group, as the word's two halves (z 0, 1
+// and z 2, 3). Without loops: each nibble of `rows` is the x range, repeated for the y range.
 uvec2 groupMask(ivec3 a, ivec3 b)
 {
     uint row = ((2u << b.x) - (1u << a.x)) & 15u;
-    uint slice = 0u;
-    for (int y = a.y; y <= b.y; ++y) slice |= row << (4 * y);
-    uvec2 mask = uvec2(0u);
-    for (int z = a.z; z <= b.z; ++z) mask[z >> 1] |= slice << (16 * (z & 1));
-    return mask;
+    uint rows = row * (((1u << (4 * b.y + 4)) - (1u << (4 * a.y))) / 15u);
+    uvec4 layers = uvec4(lessThanEqual(a.zzzz, ivec4(0, 1, 2, 3))) & uvec4(greaterThanEqual(b.zzzz, ivec4(0, 1, 2, 3)));
+    return uvec2(rows * (layers.x | (layers.y << 16)), rows * (layers.z | (layers.w << 16)));
 }
 
-// Whether a 4^3 cell of the occupancy pyramid overlapping the voxel-space box [lo, hi] holds a
-// solid voxel (cells outside the volume are empty). The box spans a few cells, so it is tested a
-// whole word (4^3 cells) at a time.
+// Whether a cell of the occupancy pyramid overlapping the voxel-space box [lo, hi] holds a solid
+// voxel (cells outside the volume are empty). Tested a word (4^3 cells) at a time, at the finest level
+// where the box spans at most kBoxWords words on every axis: a coarser cell's bit is set wherever one
+// of its voxels is solid, so the coarser test holds too, and a box test costs a few words at most.
+//
+// That bound matters on lavapipe: its compiler (gallivm) ends every loop of a shader invocation once
+// all loops of the function have run 65,535 iterations between them (a guard against endless loops),
+// and the pass then continues as if they had finished. At level 0 alone the sky test of one tile in a
+// 1024-wide world ran past it, and a box cut short was taken for empty. A test that did not visit
+// all its words answers "may be solid", so no limit of any driver can make it prove a box empty.
+const int kBoxWords = 4;
 bool anySolidCell(vec3 lo, vec3 hi)
 {
-    ivec3 cells = (OCTREE.volume.xyz + 3) >> 2;
     // Clamped before the conversion to integers (the distances may be huge); a box beyond the far
     // faces clamps past the last cell, so it tests none.
     vec3 limit = vec3(OCTREE.volume.xyz) + 4.0;
     ivec3 a = max(ivec3(floor(clamp(lo, vec3(-1.0), limit))) >> 2, ivec3(0));
-    ivec3 b = min(ivec3(floor(clamp(hi, vec3(-1.0), limit))) >> 2, cells - 1);
+    ivec3 b = min(ivec3(floor(clamp(hi, vec3(-1.0), limit))) >> 2, ((OCTREE.volume.xyz + 3) >> 2) - 1);
     if (any(greaterThan(a, b))) return false;
-    ivec4 L = params.occupancy.levels[0];
+    int level = 0;
+    int topLevel = params.occupancy.counts.x - 1;
+    while (level < topLevel && any(greaterThan((b >> (2 * level + 2)) - (a >> (2 * level + 2)), ivec3(kBoxWords - 1)))) level++;
+    a >>= 2 * level;
+    b >>= 2 * level;
+    ivec4 L = params.occupancy.levels[level];
     ivec3 ga = a >> 2, gb = b >> 2;
     bool solid = false;
+    int visited = 0;
     for (int gz = ga.z; gz <= gb.z; ++gz)
         for (int gy = ga.y; gy <= gb.y; ++gy)
             for (int gx = ga.x; gx <= gb.x; ++gx) {
@@ -101,8 +113,10 @@ bool anySolidCell(vec3 lo, vec3 hi)
                 uvec2 word = occupancyWords[occupancyWordIndex(L, g)];
                 uvec2 mask = groupMask(max(a - g * 4, ivec3(0)), min(b - g * 4, ivec3(3)));
                 solid = solid || ((word.x & mask.x) | (word.y & mask.y)) != 0u;
+                visited++;
             }
-    return solid;
+    ivec3 span = gb - ga + 1;
+    return solid || visited != span.x * span.y * span.z;
 }
 
 // Whether the cone may hold a solid point whose axis point lies in [ta, tb]: such points lie within
@@ -374,7 +388,9 @@ void main()
     if (kTileQueue != 0 && !sky && stop >= kHuge) {
         float piece = (farthest - result.t) * 0.25;
         sky = true;
-        for (int k = 0; k < 4 && sky; ++k) sky = !coneStretchMayBeSolid(o, d, tanTheta, result.t + piece * float(k), k == 3 ? farthest : result.t + piece * float(k + 1));
+        int tested = 0; // all four, or the loop was cut short (anySolidCell)
+        for (int k = 0; k < 4 && sky; ++k, ++tested) sky = !coneStretchMayBeSolid(o, d, tanTheta, result.t + piece * float(k), k == 3 ? farthest : result.t + piece * float(k + 1));
+        sky = sky && tested == 4;
     }
     result.level = stop < kHuge ? 0 : -1;
     beams[index] = result;

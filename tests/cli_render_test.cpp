@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cli_test_support.h"
 #include "depth_compare.h"
 #include "io/image_io.h"
 #include "io/scene.h"
@@ -25,26 +26,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-    int status;
-    std::string err;
-};
-
-std::string readText(const fs::path& path)
-{
-    std::ifstream in(path);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using test::readText;
+using test::ToolRun;
 
 // Runs the voxel binary with validation on; stdout goes to `out` when given.
 ToolRun runTool(const std::string& args, const fs::path& dir, std::string* out = nullptr)
 {
-    fs::path errFile = dir / "stderr.txt", outFile = dir / "stdout.txt";
-    std::string command = std::string("VOXEL_VALIDATION=1 ") + VOXEL_TOOL_PATH + " " + args + " 2>" + errFile.string() + " >" +
-                          (out ? outFile.string() : std::string("/dev/null"));
-    int status = std::system(command.c_str());
-    if (out) *out = readText(outFile);
-    return {status, readText(errFile)};
+    ToolRun run = test::runTool(args, dir);
+    if (out) *out = run.out;
+    return run;
 }
 
 class CliRender : public ::testing::Test {

@@ -25,6 +25,7 @@
 #include "edit/simulation.h"
 #include "io/scene_entities.h"
 #include "voxel/components.h"
+#include "cli_test_support.h"
 #include "gpu_test_support.h"
 #include "render/gpu_world.h"
 #include "shaders/edit_double_check_comp.h"
@@ -416,22 +417,8 @@ TEST_F(GpuTest, EntityTargetedEditsChangeTheEntityVolume)
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-    int status;
-    std::string out, err;
-};
-
-ToolRun runTool(const std::string& args, const fs::path& dir)
-{
-    const fs::path outFile = dir / "stdout.txt", errFile = dir / "stderr.txt";
-    const std::string command = std::string("VOXEL_VALIDATION=1 ") + VOXEL_TOOL_PATH + " " + args + " >" + outFile.string() + " 2>" + errFile.string();
-    const int status = std::system(command.c_str());
-    auto slurp = [](const fs::path& p) {
-        std::ifstream in(p);
-        return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    };
-    return {status, slurp(outFile), slurp(errFile)};
-}
+using test::runTool;
+using test::ToolRun;
 
 class CliEditTools : public ::testing::Test {
 protected:

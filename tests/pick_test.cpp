@@ -1,6 +1,7 @@
 // Picks: the GPU pick (shaders/pick.comp) against the CPU reference traversal, and the CPU pick
 // against brute force over every solid voxel (analytic ray-box distances).
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -180,6 +181,63 @@ TEST_F(GpuTest, PickDetails)
     ASSERT_TRUE(hit.hit);
     EXPECT_EQ(hit.voxel, glm::ivec3(2, 2, 2));
     EXPECT_EQ(hit.normal, glm::ivec3(0, 0, -1));
+}
+
+} // namespace
+} // namespace voxel
+
+namespace voxel {
+namespace {
+
+// Entities are picked like the world: the first solid voxel of any volume along the ray, with which
+// volume it is, the voxel and normal in that volume's local space; the GPU and the CPU reference agree.
+TEST_F(GpuTest, PicksFindEntitiesAndAgreeWithTheCpu)
+{
+    std::mt19937 rng(2024);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    VoxelVolume world = pickScene(rng, {48, 32, 64});
+    GpuWorld gpuWorld(context(), {world.size(), 8, false});
+    gpuWorld.upload(world);
+    GpuEntityPool pool(context());
+    std::vector<VoxelVolume> volumes;
+    for (int i = 0; i < 6; ++i) volumes.push_back(pickScene(rng, {6 + i * 3, 5 + i, 9 + i * 2}));
+    std::vector<CpuEntity> cpuEntities;
+    std::vector<GpuEntityPool::Handle> handles;
+    for (size_t i = 0; i < volumes.size(); ++i) {
+        glm::vec3 position(u(rng) * 48.0f, u(rng) * 32.0f, u(rng) * 64.0f);
+        glm::quat rotation = glm::normalize(glm::quat(u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f));
+        handles.push_back(pool.add(volumes[i]));
+        pool.setTransform(handles.back(), position, rotation);
+        cpuEntities.push_back({&volumes[i], glm::dvec3(position), glm::dquat(rotation)});
+    }
+    pool.remove(handles[2]); // a freed slot among the records is skipped
+    cpuEntities.erase(cpuEntities.begin() + 2);
+    handles.erase(handles.begin() + 2);
+    pool.commit();
+    GpuPicker picker(context(), gpuWorld, &pool);
+
+    std::vector<PickRequest> rays;
+    for (int i = 0; i < 400; ++i) {
+        glm::vec3 origin(u(rng) * 96.0f - 24.0f, u(rng) * 64.0f - 16.0f, u(rng) * 128.0f - 32.0f);
+        const CpuEntity& target = cpuEntities[size_t(i) % cpuEntities.size()];
+        glm::vec3 direction = glm::vec3(target.position) + glm::vec3(u(rng), u(rng), u(rng)) * 4.0f - 2.0f - origin;
+        rays.push_back({origin, direction, 0.0f});
+    }
+    std::vector<PickResult> gpu = picker.pick(rays);
+    int entityHits = 0, disagreements = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+        PickResult cpu = pickCpu(world, glm::dvec3(rays[i].origin), glm::dvec3(rays[i].direction), std::numeric_limits<double>::infinity(), cpuEntities);
+        int cpuHandle = cpu.entity >= 0 ? int(handles[size_t(cpu.entity)]) : -1;
+        ASSERT_EQ(gpu[i].hit, cpu.hit) << "ray " << i;
+        if (!cpu.hit) continue;
+        entityHits += cpu.entity >= 0;
+        EXPECT_NEAR(gpu[i].distance, cpu.distance, 1e-3 + 1e-5 * cpu.distance) << "ray " << i;
+        // A ray through an edge or corner within float rounding may take either face or volume.
+        bool same = gpu[i].entity == cpuHandle && gpu[i].voxel == cpu.voxel && gpu[i].normal == cpu.normal && gpu[i].material == cpu.material;
+        disagreements += !same;
+    }
+    EXPECT_GT(entityHits, 200);
+    EXPECT_LE(disagreements, 4) << "of " << rays.size() << " rays";
 }
 
 } // namespace

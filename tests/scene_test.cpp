@@ -8,7 +8,9 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "io/native_volume.h"
 #include "io/scene.h"
+#include "io/scene_world.h"
 
 namespace voxel {
 namespace {
@@ -388,6 +390,59 @@ TEST(SceneFile, LoadSceneErrorsNameTheFile)
         EXPECT_EQ(std::string(e.what()), (folder.path() / "bad.json").string() +
                                              ": render.width: expected an integer, got a value of type boolean");
     }
+}
+
+} // namespace
+} // namespace voxel
+
+namespace voxel {
+namespace {
+
+// A world loaded from a file without a size takes the file's box (grown by a positive offset); an
+// explicit size clips it, and the world keeps exactly the voxels that fall inside.
+TEST(SceneWorld, SourceWithoutSizeTakesTheSourcesSize)
+{
+    TempFolder folder;
+    VoxelVolume source({50, 20, 140});
+    for (int z = 0; z < 140; ++z) source.set({z % 50, z % 20, z}, MaterialId(1 + z % 3));
+    writeNativeVolume(folder.path() / "part.native", source);
+
+    VoxelVolume whole = buildWorldVolume(parse(R"({"world": {"source": "part.native"}})", folder.path()));
+    EXPECT_EQ(whole.size(), glm::ivec3(50, 20, 140));
+    EXPECT_EQ(whole.data(), source.data());
+
+    VoxelVolume shifted = buildWorldVolume(parse(R"({"world": {"source": "part.native", "offset": [3, 0, 5]}})", folder.path()));
+    EXPECT_EQ(shifted.size(), glm::ivec3(53, 20, 145));
+    EXPECT_EQ(shifted.at({3 + 7, 7, 5 + 7}), source.at({7, 7, 7}));
+    EXPECT_EQ(shifted.solidCount(), source.solidCount());
+
+    VoxelVolume clipped = buildWorldVolume(parse(R"({"world": {"source": "part.native", "size": [64, 64, 64]}})", folder.path()));
+    EXPECT_EQ(clipped.size(), glm::ivec3(64));
+    uint64_t inside = 0;
+    for (int z = 0; z < 64; ++z) inside += source.at({z % 50, z % 20, z}) != kEmpty;
+    EXPECT_EQ(clipped.solidCount(), inside);
+}
+
+} // namespace
+} // namespace voxel
+
+namespace voxel {
+namespace {
+
+TEST(SceneWorld, AGivenMaterialReplacesANativeSourcesMaterials)
+{
+    TempFolder folder;
+    VoxelVolume source({4, 4, 4});
+    source.set({1, 1, 1}, 7);
+    source.set({2, 2, 2}, 9);
+    writeNativeVolume(folder.path() / "part.native", source);
+    VoxelVolume own = buildWorldVolume(parse(R"({"world": {"source": "part.native"}})", folder.path()));
+    EXPECT_EQ(own.at({1, 1, 1}), 7);
+    EXPECT_EQ(own.at({2, 2, 2}), 9);
+    VoxelVolume replaced = buildWorldVolume(parse(R"({"world": {"source": "part.native", "material": 3}})", folder.path()));
+    EXPECT_EQ(replaced.at({1, 1, 1}), 3);
+    EXPECT_EQ(replaced.at({2, 2, 2}), 3);
+    EXPECT_EQ(replaced.solidCount(), 2u);
 }
 
 } // namespace

@@ -1,6 +1,6 @@
-// OpenVDB import: every shared asset against its vdb_print ground truth in SOURCES.md, files made here
-// with vdb_tool against analytic or brute-force interior counts, transforms and resampling, limits,
-// and damaged or hostile files (each must give one Error, never a crash or a hang).
+// OpenVDB import: every file in tests/data/vdb against its vdb_print ground truth in SOURCES.md, files
+// made here with vdb_tool against analytic or brute-force interior counts, transforms and resampling,
+// limits, and damaged or hostile files (each must give one Error, never a crash or a hang).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,7 +22,7 @@
 namespace voxel {
 namespace {
 
-const std::filesystem::path kAssets = std::filesystem::path(VOXEL_SHARED_DIR) / "assets" / "vdb";
+const std::filesystem::path kAssets = std::filesystem::path(VOXEL_TEST_DATA_DIR) / "vdb";
 
 [[maybe_unused]] std::string readBytes(const std::filesystem::path& file)
 {
@@ -135,7 +135,7 @@ TEST(VdbAssets, EveryFileHasGroundTruth)
 {
     const auto truth = parseSources();
     const auto files = assetFiles();
-    ASSERT_GE(files.size(), 20u);
+    ASSERT_GE(files.size(), 19u);
     for (const std::string& file : files) {
         ASSERT_TRUE(truth.count(file)) << file << " has no section in SOURCES.md";
         EXPECT_FALSE(truth.at(file).empty()) << file;
@@ -250,7 +250,7 @@ TEST(VdbImport, HalfFloatAndCompressionVariantsAgree)
 TEST(VdbImport, InstancedGridSharesItsParentsTree)
 {
     // OpenVDB writes a grid whose tree another grid already holds as an "instance": a descriptor naming
-    // the parent, then only compression flags, metadata and transform. No shared file has one, so one is
+    // the parent, then only compression flags, metadata and transform. No asset file has one, so one is
     // spliced here after the grid of a single-grid file.
     const std::string bytes = readBytes(kAssets / "generated" / "ls_sphere_r1_d24_uncompressed.vdb");
     const vdb::FileLayout layout = vdb::parseLayout(bytes, "sphere.vdb");

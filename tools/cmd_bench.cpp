@@ -53,6 +53,39 @@ std::vector<std::string> commaSeparated(const std::string& text)
     return items;
 }
 
+// A list flag's items; given with nothing in it ("--only ,") is an error rather than "all".
+std::vector<std::string> listFlag(const Args& args, const std::string& flag)
+{
+    std::vector<std::string> items = commaSeparated(flagValue(args, flag));
+    require(items.empty() == !hasFlag(args, flag), concat(flag, ": expected a comma-separated list, got '", flagValue(args, flag), "'"));
+    return items;
+}
+
+const char* const kSuites[] = {"render", "entities", "edit", "import", "ecs"};
+
+// The suites each narrowing flag applies to: given while --only runs none of them, it would do nothing.
+struct FlagSuites {
+    const char* flag;
+    std::vector<std::string> suites;
+};
+const FlagSuites kFlagSuites[] = {{"--modes", {"render"}},
+                                  {"--sizes", {"render"}},
+                                  {"--entities", {"entities"}},
+                                  {"--largest", {"render", "entities"}},
+                                  {"--start", {"render", "entities"}},
+                                  {"--splat-bins", {"render", "entities"}},
+                                  {"--camera", {"render", "entities"}},
+                                  {"--frames", {"render", "entities"}},
+                                  {"--world", {"render", "entities", "edit"}},
+                                  {"--device", {"render", "entities", "edit"}}};
+
+std::string joined(const std::vector<std::string>& items, const char* last)
+{
+    std::string text;
+    for (size_t i = 0; i < items.size(); ++i) text += concat(i == 0 ? "" : i + 1 == items.size() ? last : ", ", items[i]);
+    return text;
+}
+
 double median(std::vector<double> v)
 {
     if (v.empty()) return 0.0;
@@ -362,14 +395,18 @@ int runBench(const Args& args)
     require(options.worldSize >= 16 && options.worldSize <= 2048, "--world: must be in 16..2048");
     int frames = flagInt(args, "--frames", options.quick ? 5 : 50);
     require(frames >= 1 && frames <= 100000, "--frames: must be in 1..100000");
-    options.only = commaSeparated(flagValue(args, "--only"));
-    for (const std::string& item : commaSeparated(flagValue(args, "--entities"))) {
+    options.only = listFlag(args, "--only");
+    const std::vector<std::string> suites(std::begin(kSuites), std::end(kSuites));
+    for (const std::string& suite : options.only)
+        require(std::find(suites.begin(), suites.end(), suite) != suites.end(),
+                concat("--only: unknown suite '", suite, "' (the suites are ", joined(suites, " and "), ")"));
+    for (const std::string& item : listFlag(args, "--entities")) {
         std::optional<long> count = parseInteger(item);
         require(count && *count >= 1 && *count <= 100000, concat("--entities: '", item, "' is not a count in 1..100000"));
         options.entityCounts.push_back(int(*count));
     }
     options.onlyLargest = hasFlag(args, "--largest");
-    for (const std::string& mode : commaSeparated(flagValue(args, "--modes"))) {
+    for (const std::string& mode : listFlag(args, "--modes")) {
         bool known = std::any_of(std::begin(kRenderModes), std::end(kRenderModes), [&](const RenderMode& m) { return modeFlagName(m) == mode; });
         if (!known) {
             std::string names;
@@ -378,7 +415,7 @@ int runBench(const Args& args)
         }
         options.renderModes.push_back(mode);
     }
-    for (const std::string& size : commaSeparated(flagValue(args, "--sizes"))) {
+    for (const std::string& size : listFlag(args, "--sizes")) {
         int w = 0, h = 0;
         char x = 0, extra = 0;
         bool parsed = std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && x == 'x';
@@ -399,7 +436,12 @@ int runBench(const Args& args)
         require(eye > 0.0 && eye <= 64.0, concat("--camera: '", camera, "' is not thesis, ground or ground:EYE with EYE in (0, 64]"));
         options.groundEye = float(eye);
     }
-    auto wanted = [&](const char* suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
+    auto wanted = [&](const std::string& suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
+    for (const FlagSuites& entry : kFlagSuites)
+        if (hasFlag(args, entry.flag))
+            require(std::any_of(entry.suites.begin(), entry.suites.end(), wanted),
+                    concat(entry.flag, ": used by the ", joined(entry.suites, " and "), entry.suites.size() == 1 ? " suite" : " suites",
+                           " only, which --only leaves out"));
 
     std::vector<BenchRow> rows;
     std::string device = "cpu";

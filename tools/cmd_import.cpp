@@ -1,6 +1,8 @@
-// `voxel import FILE.vdb --out FILE`: one grid of a .vdb file to a native volume file, with progress on
+// `voxel import FILE.vdb --out FILE.vvol`: one grid of a .vdb file to a native volume file, with progress on
 // a terminal.
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include <unistd.h>
@@ -10,6 +12,7 @@
 #include "io/native_volume.h"
 #include "io/vdb_import.h"
 #include "tools/commands.h"
+#include "tools/outputs.h"
 
 namespace voxel::tools {
 namespace {
@@ -19,7 +22,8 @@ const char* kImportUsage =
     "Imports one grid of an OpenVDB file into the engine's native volume format.\n"
     "  --grid NAME|INDEX       grid to import (default: the first importable grid; see voxel info)\n"
     "  --voxel-size S          engine voxel edge in the file's world units (default: the grid's own);\n"
-    "                          other sizes, rotations and non-uniform scales are resampled\n"
+    "                          other sizes, rotations and non-uniform scales are resampled; a voxel\n"
+    "                          larger than the grid's extent is an error\n"
     "  --as RULE               auto (default), levelset (value < 0), fog (value > threshold), active\n"
     "  --threshold T           fog threshold (default 0.01)\n"
     "  --vector-threshold T    vector grids: solid where |v| > T (default: where active)\n"
@@ -71,6 +75,28 @@ uint64_t parseCount(const std::string& text, const std::string& flag)
     return value;
 }
 
+// docs/vdb-import.md: a voxel larger than the asset is an error, not a one-voxel volume. The asset's
+// size is the world box of its active voxels' extent (each voxel the unit cube around its index), as
+// the importer bounds a resampled grid.
+void checkVoxelFitsTheGrid(const std::string& file, int gridIndex, double voxelSize)
+{
+    const VdbFileInfo info = inspectVdbFile(file);
+    require(gridIndex >= 0 && size_t(gridIndex) < info.grids.size(), concat(file, ": grid ", gridIndex, " not found"));
+    const VdbGridInfo& grid = info.grids[size_t(gridIndex)];
+    glm::dvec3 low(std::numeric_limits<double>::infinity()), high(-std::numeric_limits<double>::infinity());
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 index((corner & 1) ? grid.bboxMax.x + 0.5 : grid.bboxMin.x - 0.5, (corner & 2) ? grid.bboxMax.y + 0.5 : grid.bboxMin.y - 0.5,
+                               (corner & 4) ? grid.bboxMax.z + 0.5 : grid.bboxMin.z - 0.5);
+        const glm::dvec3 world = glm::dvec3(grid.indexToWorld * glm::dvec4(index, 1.0));
+        low = glm::min(low, world);
+        high = glm::max(high, world);
+    }
+    const glm::dvec3 extent = high - low;
+    const double largest = std::max({extent.x, extent.y, extent.z});
+    require(voxelSize <= largest, concat("--voxel-size ", voxelSize, ": larger than grid '", grid.uniqueName, "' itself (", extent.x, " x ", extent.y,
+                                         " x ", extent.z, " in the file's units); the largest voxel size it takes is ", largest));
+}
+
 } // namespace
 
 int runImport(const Args& args)
@@ -86,8 +112,9 @@ int runImport(const Args& args)
     require(files.size() == 1, concat("expected one FILE.vdb, got ", files.size(), " (see voxel import --help)"));
     const std::string out = flagValue(args, "--out");
     require(!out.empty(), "--out FILE is required (see voxel import --help)");
-    require(std::filesystem::path(out).extension() != ".vdb",
-            concat("--out ", out, ": the output is a native volume file, not a .vdb (use .vvol)"));
+    OutputFiles outputs;
+    outputs.addInput(files[0]);
+    outputs.add("--out", out, ".vvol"); // the native volume format's extension (docs/native-format.md)
 
     VdbImportOptions options;
     options.grid = flagValue(args, "--grid");
@@ -126,7 +153,9 @@ int runImport(const Args& args)
     }
     if (terminal) std::fputs("\r\033[K", stderr);
 
-    writeNativeVolume(out, result.volume);
+    if (options.voxelSize > 0.0) checkVoxelFitsTheGrid(files[0], result.gridIndex, options.voxelSize);
+    outputs.stage(out, encodeNativeVolume(result.volume));
+    outputs.commit();
     const glm::ivec3 s = result.volume.size();
     std::printf("%s: grid %d \"%s\" (%s rule%s) -> %d x %d x %d voxels, %llu solid, voxel size %g, index offset [%d, %d, %d], "
                 "world origin [%g, %g, %g]\n",

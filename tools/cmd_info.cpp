@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "io/image_io.h"
 #include "io/native_volume.h"
 #include "io/vdb_import.h"
 #include "tools/commands.h"
@@ -17,13 +18,34 @@ const char* kInfoUsage =
     "usage: voxel info FILE\n"
     "Prints what FILE holds. For a .vdb file: every grid's name, value type, class, bounding box of\n"
     "the active voxels, active voxel and tile counts, voxel size, transform and whether `voxel import`\n"
-    "can take it. For a native volume file: size, solid voxel count and the materials used.\n";
+    "takes it with its default options (found by importing it), with the importer's reason if not. For a\n"
+    "native volume file: size, solid voxel count and the materials used.\n";
 
 std::string vec(glm::ivec3 v) { return concat("[", v.x, ", ", v.y, ", ", v.z, "]"); }
 
+// Whether `voxel import FILE --grid INDEX` takes the grid: the importer's verdict itself, so the two
+// never disagree (a fog grid with no value over the threshold passes every check of the layout).
+std::string importVerdict(const std::string& bytes, const std::string& file, const VdbGridInfo& grid)
+{
+    if (!grid.importable) return concat("no, ", grid.skipReason);
+    VdbImportOptions options;
+    options.grid = std::to_string(grid.index);
+    try {
+        importVdbBytes(bytes, file, options);
+    } catch (const Error& e) {
+        // The importer names the file and the grid, which the listing already shows.
+        std::string reason = e.what();
+        const std::string prefix = concat(file, ": grid '", grid.uniqueName, "': ");
+        if (reason.rfind(prefix, 0) == 0) reason = reason.substr(prefix.size());
+        return concat("no, ", reason);
+    }
+    return "yes";
+}
+
 void printVdb(const std::string& file)
 {
-    const VdbFileInfo info = inspectVdbFile(file);
+    const std::string bytes = readFileBytes(file);
+    const VdbFileInfo info = inspectVdbBytes(bytes, file);
     std::printf("%s: OpenVDB file, format %u, written by library %s%s%s, %zu grid%s\n", file.c_str(), info.fileVersion,
                 info.libraryVersion.c_str(), info.creator.empty() ? "" : " via ", info.creator.c_str(), info.grids.size(),
                 info.grids.size() == 1 ? "" : "s");
@@ -51,7 +73,7 @@ void printVdb(const std::string& file)
         else
             std::printf("  voxel size:      [%g, %g, %g]\n", g.voxelSize.x, g.voxelSize.y, g.voxelSize.z);
         std::printf("  transform:       %s\n", g.transform.c_str());
-        std::printf("  import:          %s\n", g.importable ? "yes" : concat("no, ", g.skipReason).c_str());
+        std::printf("  import:          %s\n", importVerdict(bytes, file, g).c_str());
     }
 }
 

@@ -3,6 +3,8 @@
 // double-precision reference traversal.
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/error.h"
@@ -12,6 +14,7 @@
 #include "gpu/context.h"
 #include "io/scene.h"
 #include "io/scene_entities.h"
+#include "render/entity_systems.h"
 #include "tools/commands.h"
 
 namespace voxel::tools {
@@ -19,9 +22,13 @@ namespace {
 
 const char* kPickUsage =
     "usage: voxel pick SCENE.json --origin X,Y,Z --dir X,Y,Z [--json] [--cpu] [--frames N] [--device NAME]\n"
-    "Prints the first solid voxel along the ray, the outward normal of the face it was entered through\n"
-    "and the distance along the unit direction, or \"miss\". The world is the scene's after N frames\n"
-    "(default 1, as voxel render shows it). GPU pick by default; --cpu uses the CPU reference traversal.\n";
+    "Prints the first solid voxel along the ray in the world or in any entity: which volume it is in\n"
+    "(world or the entity's name), the voxel in that volume's local coordinates, the outward normal of\n"
+    "the face it was entered through (in the same space) and the distance along the unit direction, or\n"
+    "\"miss\". The scene is as it is after N frames\n"
+    "(N >= 0, default 1, as voxel render shows it: edits with frame < N have applied, so 0 is the world\n"
+    "before any timed edit). GPU pick by default; --cpu uses the CPU reference traversal. A ray that\n"
+    "starts inside a solid voxel hits it at distance 0.\n";
 
 glm::dvec3 parseVector(const Args& args, const std::string& flag)
 {
@@ -40,6 +47,9 @@ glm::dvec3 parseVector(const Args& args, const std::string& flag)
     require(n == 3, concat(flag, ": expected three comma-separated numbers, got '", text, "'"));
     return v;
 }
+
+// A JSON string literal (entity names are the scene's, so they may hold quotes).
+std::string jsonString(const std::string& text) { return nlohmann::json(text).dump(); }
 
 } // namespace
 
@@ -62,28 +72,44 @@ int runPick(const Args& args)
     contextDesc.device = flagValue(args, "--device");
     gpu::Context context(contextDesc);
     WorldSimulation simulation(context, scene);
-    Registry registry; // entity edits in the scene apply to entities; picks hit the world volume
+    GpuEntityPool entityPool(context); // before the registry: it must outlive the entities' hooks
+    Registry registry;
     spawnSceneEntities(scene, registry);
+    connectEntityPool(registry, entityPool);
     simulation.attachEntities(&registry);
     for (int f = 0; f < frames; ++f) simulation.advanceFrame();
+    syncEntitiesToGpu(registry, entityPool);
     PickResult hit;
+    std::string volume = "world";
     if (hasFlag(args, "--cpu")) {
-        hit = pickCpu(simulation.world().downloadVolume(), origin, dir);
+        std::vector<CpuEntity> entities;
+        std::vector<std::string> names;
+        registry.view<EntityName, Transform, VoxelBody>().each([&](Entity, EntityName& name, Transform& transform, VoxelBody& body) {
+            entities.push_back({&body.volume, glm::dvec3(transform.position), glm::dquat(transform.rotation)});
+            names.push_back(name.name);
+        });
+        hit = pickCpu(simulation.world().downloadVolume(), origin, dir, std::numeric_limits<double>::infinity(), entities);
+        if (hit.hit && hit.entity >= 0) volume = names[size_t(hit.entity)];
     } else {
-        GpuPicker picker(context, simulation.world());
+        GpuPicker picker(context, simulation.world(), &entityPool);
         hit = picker.pick(PickRequest{glm::vec3(origin), glm::vec3(dir), 0.0f});
+        if (hit.hit && hit.entity >= 0)
+            registry.view<EntityName, GpuEntity>().each([&](Entity, EntityName& name, GpuEntity& gpu) {
+                if (int(gpu.handle) == hit.entity) volume = name.name;
+            });
     }
     if (context.validationMessageCount() > 0)
         throw Error(concat(context.validationMessageCount(), " Vulkan validation message(s); see the log above"));
     if (hasFlag(args, "--json")) {
         if (hit.hit)
-            std::printf("{\"hit\": true, \"voxel\": [%d, %d, %d], \"normal\": [%d, %d, %d], \"distance\": %.9g, \"material\": %d}\n", hit.voxel.x, hit.voxel.y,
-                        hit.voxel.z, hit.normal.x, hit.normal.y, hit.normal.z, hit.distance, int(hit.material));
+            std::printf("{\"hit\": true, \"volume\": %s, \"voxel\": [%d, %d, %d], \"normal\": [%d, %d, %d], \"distance\": %.9g, \"material\": %d}\n",
+                        jsonString(volume).c_str(), hit.voxel.x, hit.voxel.y, hit.voxel.z, hit.normal.x, hit.normal.y, hit.normal.z, hit.distance,
+                        int(hit.material));
         else
             std::printf("{\"hit\": false}\n");
     } else if (hit.hit) {
-        std::printf("hit voxel %d %d %d normal %d %d %d distance %.9g material %d\n", hit.voxel.x, hit.voxel.y, hit.voxel.z, hit.normal.x, hit.normal.y,
-                    hit.normal.z, hit.distance, int(hit.material));
+        std::printf("hit %s voxel %d %d %d normal %d %d %d distance %.9g material %d\n", volume.c_str(), hit.voxel.x, hit.voxel.y, hit.voxel.z,
+                    hit.normal.x, hit.normal.y, hit.normal.z, hit.distance, int(hit.material));
     } else {
         std::printf("miss\n");
     }

@@ -15,14 +15,17 @@
 #include "voxel/components.h"
 #include "io/scene_world.h"
 #include "tools/commands.h"
+#include "tools/outputs.h"
 
 namespace voxel::tools {
 namespace {
 
 const char* kSimulateUsage =
     "usage: voxel simulate SCENE.json --steps N --out state.json [--device NAME]\n"
-    "Runs N frames headless (timed edits apply at their frame, loose voxels fall one cell per frame)\n"
-    "and writes the state as JSON: the world's solid voxel count and every scene entity.\n";
+    "Runs N frames headless (N >= 0: the scene's edits with frame < N apply, frame 0's in the first\n"
+    "frame, and loose voxels fall one cell per frame; 0 gives the world before any timed edit) and\n"
+    "writes the state as JSON: the world's solid voxel count and every scene entity. The output is\n"
+    "checked before the run and replaced only when the run succeeds.\n";
 
 nlohmann::json vec3Json(glm::vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
@@ -45,6 +48,9 @@ int runSimulate(const Args& args)
     require(!flagValue(args, "--steps").empty(), "--steps is required");
     const int steps = flagInt(args, "--steps", 0);
     require(steps >= 0 && steps <= 10000000, "--steps: must be in 0..10000000");
+    OutputFiles outputs;
+    outputs.addInput(positional[0]);
+    outputs.add("--out", out, ".json");
 
     Scene scene = loadScene(positional[0]);
     gpu::ContextDesc contextDesc;
@@ -88,7 +94,8 @@ int runSimulate(const Args& args)
     }
     state["entities"] = entities;
     state["physics_simulated"] = false;
-    writeFileAtomic(out, state.dump(2) + "\n");
+    outputs.stage(out, state.dump(2) + "\n");
+    outputs.commit();
     logInfo("simulated ", steps, " frames: ", simulation.solidCount(), " solid voxels, ", moved, " voxel moves");
     return 0;
 }

@@ -74,16 +74,24 @@ double flagDouble(const Args& args, const std::string& flag, double fallback)
 std::vector<std::string> checkArgs(const Args& args, const std::vector<std::string>& known, const std::vector<std::string>& withValue)
 {
     std::vector<std::string> positional;
+    std::vector<std::string> seen;
+    // flagValue and hasFlag take the first occurrence: a second one would be silently ignored.
+    auto once = [&](const std::string& flag) {
+        require(std::find(seen.begin(), seen.end(), flag) == seen.end(), concat(flag, ": given more than once"));
+        seen.push_back(flag);
+    };
     for (size_t i = 1; i < args.size(); ++i) {
         const std::string& a = args[i];
         bool takesValue = std::find(withValue.begin(), withValue.end(), a) != withValue.end();
         if (takesValue) {
-            require(i + 1 < args.size(), concat(a, ": missing value"));
+            require(i + 1 < args.size() && !args[i + 1].empty(), concat(a, ": missing value"));
+            once(a);
             ++i;
             continue;
         }
         if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
             require(std::find(known.begin(), known.end(), a) != known.end(), concat("unknown option ", a, " (see ", args[0], " --help)"));
+            once(a);
             continue;
         }
         positional.push_back(a);
@@ -99,15 +107,21 @@ const char* kUsage =
     "usage: voxel <command> [options]\n"
     "\n"
     "commands:\n"
-    "  render SCENE.json --out image.png [--depth depth.pfm] [--heatmap heat.png] [--width W --height H] [--frames N]\n"
+    "  render SCENE.json --out image.png [--depth depth.pfm] [--heatmap heat.png] [--width W --height H]\n"
+    "                    [--frames N [--every K]]\n"
     "  simulate SCENE.json --steps N --out state.json\n"
-    "  pick SCENE.json --origin X,Y,Z --dir X,Y,Z [--json]\n"
-    "  import FILE.vdb [--grid NAME] [--voxel-size S] --out FILE\n"
+    "  pick SCENE.json --origin X,Y,Z --dir X,Y,Z [--json] [--frames N]\n"
+    "  import FILE.vdb [--grid NAME] [--voxel-size S] --out FILE.vvol\n"
     "  info FILE\n"
     "  bench [--json] [--quick] [--only SUITE,...]\n"
     "\n"
-    "Each command takes --help. Environment: VOXEL_DEVICE (device name substring or index),\n"
-    "VOXEL_VALIDATION=1 (Khronos validation layer), VOXEL_LOG=debug|info|warning.\n";
+    "Each command takes --help. render --frames, pick --frames and simulate --steps take N >= 0: the\n"
+    "world after N frames (0: before any timed edit).\n"
+    "Environment:\n"
+    "  VOXEL_DEVICE       Vulkan device: a name substring or an index\n"
+    "  VOXEL_VALIDATION   1: the Khronos validation layer\n"
+    "  VOXEL_GPU_POLICY   1: a CPU driver (lavapipe) takes the GPUs' rendering choices\n"
+    "  VOXEL_LOG          debug or info: more log lines on stderr\n";
 
 } // namespace
 

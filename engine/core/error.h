@@ -1,15 +1,11 @@
-// Error type for everything a user can get wrong (bad files, bad scene keys, absurd sizes).
-// Tools catch it at the top, print its one-line message to stderr and exit non-zero.
+// require(): the check that throws voxel::Error (include/voxel/error.h) for what a user can get
+// wrong. Tools catch it at the top, print its one-line message to stderr and exit non-zero.
 #pragma once
-#include <stdexcept>
 #include <string>
 
-namespace voxel {
+#include "voxel/error.h"
 
-class Error : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
+namespace voxel {
 
 // Throws Error(message) when condition is false; for user-facing checks, not internal invariants.
 inline void require(bool condition, const std::string& message)

@@ -17,16 +17,20 @@ namespace {
 struct PickPush {
     uint32_t rayCount;
     uint32_t useOctree;
+    uint32_t entitySlots;
 };
 
 } // namespace
 
-GpuPicker::GpuPicker(gpu::Context& context, GpuWorld& world) : context_(context), world_(world)
+GpuPicker::GpuPicker(gpu::Context& context, GpuWorld& world, const GpuEntityPool* entities)
+    : context_(context), world_(world), entities_(entities)
 {
     info_ = edit_gpu::makeOctreeInfoBuffer(context, world);
     using T = VkDescriptorType;
     const T sb = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    pipeline_ = gpu::ComputePipeline(context, {spirv_pick, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, sb, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, sb, sb}, sizeof(PickPush), "pick"});
+    pipeline_ = gpu::ComputePipeline(context, {spirv_pick, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, sb, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, sb, sb, sb, sb, sb},
+                                               sizeof(PickPush), "pick"});
+    if (!entities_) noEntities_ = gpu::Buffer(context, {sizeof(gpu::EntityRecord)});
     images_[0] = &world.current();
     images_[1] = world.doubleBuffered() ? &world.next() : &world.current();
 }
@@ -50,12 +54,16 @@ std::vector<PickResult> GpuPicker::pick(std::span<const PickRequest> rays, bool 
         for (int parity = 0; parity < 2; ++parity) {
             sets_[size_t(parity)] = gpu::DescriptorSet(context_, pipeline_);
             sets_[size_t(parity)].bind(0, *images_[size_t(parity)]).bind(1, world_.octreeCounts()).bind(2, info_).bind(3, rays_).bind(4, hits_);
+            if (entities_)
+                sets_[size_t(parity)].bind(5, entities_->records()).bind(6, entities_->voxels()).bind(7, entities_->counts());
+            else
+                sets_[size_t(parity)].bind(5, noEntities_).bind(6, noEntities_).bind(7, noEntities_);
         }
         setsValid_ = true;
     }
     std::memcpy(rays_.mapped(), packed.data(), packed.size() * sizeof(gpu::PickRay));
     const int parity = &world_.current() == images_[0] ? 0 : 1;
-    PickPush push{uint32_t(packed.size()), useOctree ? 1u : 0u};
+    PickPush push{uint32_t(packed.size()), useOctree ? 1u : 0u, entities_ ? entities_->slotCount() : 0u};
     context_.submitAndWait([&](VkCommandBuffer cmd) {
         gpu::computeBarrier(cmd);
         pipeline_.bind(cmd, sets_[size_t(parity)].handle());
@@ -72,17 +80,20 @@ std::vector<PickResult> GpuPicker::pick(std::span<const PickRequest> rays, bool 
         r.normal = glm::ivec3(hits[i].normal);
         r.material = MaterialId(hits[i].normal.w);
         r.distance = double(hits[i].distance.x);
+        r.entity = hits[i].volume.x;
     }
     return results;
 }
 
-PickResult pickCpu(const VoxelVolume& volume, glm::dvec3 origin, glm::dvec3 direction, double maxDistance)
+PickResult pickCpu(const VoxelVolume& world, glm::dvec3 origin, glm::dvec3 direction, double maxDistance, const std::vector<CpuEntity>& entities)
 {
     auto finite = [](glm::dvec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
     require(finite(origin) && finite(direction) && glm::dot(direction, direction) > 0.0,
             "pick: origin and direction must be finite and the direction not zero");
-    const CpuHit hit = traceCpu(volume, origin, glm::normalize(direction), maxDistance);
+    int entity = -1;
+    const CpuHit hit = traceSceneCpu(world, entities, origin, glm::normalize(direction), &entity, maxDistance);
     PickResult r;
+    r.entity = entity;
     r.hit = hit.hit;
     if (!hit.hit) return r;
     r.voxel = hit.voxel;

@@ -33,12 +33,17 @@ void WorldSimulation::advanceFrame()
         if (edit.frame == frame_) queue_.push(edit.command, edit.target);
         ++nextTimedEdit_;
     }
+    lastFrame_.appliedEdits.clear();
     for (const std::string& target : queue_.targets()) {
         if (target.empty() || target == "world") continue;
         require(entities_ != nullptr, concat(sceneName_, ": edit target \"", target, "\": no entities attached to this simulation"));
-        for (const EditCommand& command : queue_.take(target)) applyEntityEdit(*entities_, target, command, sceneName_);
+        for (const EditCommand& command : queue_.take(target)) {
+            applyEntityEdit(*entities_, target, command, sceneName_);
+            lastFrame_.appliedEdits.emplace_back(target, command);
+        }
     }
     const std::vector<EditCommand> edits = queue_.take();
+    for (const EditCommand& command : edits) lastFrame_.appliedEdits.emplace_back(std::string(), command);
     context_.submitAndWait([&](VkCommandBuffer cmd) {
         if (!edits.empty()) editor_->recordApply(cmd, edits);
         falling_->recordTick(cmd);

@@ -21,6 +21,8 @@ struct FrameReport {
     int frame = -1;       // the frame that was advanced
     EditStats edits;      // the world's edits of that frame
     FallingStats falling; // its moving-voxel tick
+    // Every edit the frame applied, in order, with its target ("" the world, else an entity name).
+    std::vector<std::pair<std::string, EditCommand>> appliedEdits;
 };
 
 // What a simulation starts from: the world's voxels before any timed edit, its palette, the octree

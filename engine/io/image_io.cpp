@@ -47,12 +47,12 @@ namespace {
 // Largest image edge the writers and readers accept (matches the scene's render size limit).
 constexpr int kMaxImageEdge = 16384;
 
-void checkImageSize(const fs::path& path, int width, int height, size_t have, size_t perPixel)
+void checkImageSize(const std::string& name, int width, int height, size_t have, size_t perPixel)
 {
     require(width > 0 && height > 0 && width <= kMaxImageEdge && height <= kMaxImageEdge,
-            concat(path.string(), ": image size ", width, "x", height, " is outside 1..", kMaxImageEdge));
+            concat(name, ": image size ", width, "x", height, " is outside 1..", kMaxImageEdge));
     require(have == size_t(width) * size_t(height) * perPixel,
-            concat(path.string(), ": ", have, " values given for a ", width, "x", height, " image (expected ",
+            concat(name, ": ", have, " values given for a ", width, "x", height, " image (expected ",
                    size_t(width) * size_t(height) * perPixel, ")"));
 }
 
@@ -81,7 +81,7 @@ std::string readFileBytes(const fs::path& path, size_t maxBytes)
     return bytes;
 }
 
-void writeFileAtomic(const fs::path& path, const std::string& bytes)
+fs::path writeTemporaryFile(const fs::path& path, const std::string& bytes)
 {
     static std::atomic<uint64_t> counter{0};
     const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
@@ -101,12 +101,22 @@ void writeFileAtomic(const fs::path& path, const std::string& bytes)
     }
     if (failure.empty() && ::fsync(fd) != 0) failure = systemError("fsync");
     if (::close(fd) != 0 && failure.empty()) failure = systemError("close");
-    if (failure.empty() && ::rename(temp.c_str(), path.c_str()) != 0) failure = systemError("rename");
     if (!failure.empty()) {
         ::unlink(temp.c_str());
         throw Error(concat(path.string(), ": cannot write: ", failure));
     }
+    return temp;
+}
+
+void renameTemporaryFile(const fs::path& temporary, const fs::path& path)
+{
+    if (::rename(temporary.c_str(), path.c_str()) != 0) {
+        const std::string failure = systemError("rename");
+        ::unlink(temporary.c_str());
+        throw Error(concat(path.string(), ": cannot write: ", failure));
+    }
     // Make the rename itself durable; a failure here loses nothing already visible, so best effort.
+    const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
     const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dir >= 0) {
         ::fsync(dir);
@@ -114,21 +124,26 @@ void writeFileAtomic(const fs::path& path, const std::string& bytes)
     }
 }
 
-void writePng(const fs::path& path, int width, int height, const std::vector<uint8_t>& rgba)
+void writeFileAtomic(const fs::path& path, const std::string& bytes)
 {
-    checkImageSize(path, width, height, rgba.size(), 4);
+    renameTemporaryFile(writeTemporaryFile(path, bytes), path);
+}
+
+std::string encodePng(int width, int height, const std::vector<uint8_t>& rgba, const std::string& name)
+{
+    checkImageSize(name, width, height, rgba.size(), 4);
     std::string encoded;
     auto append = [](void* context, void* data, int size) {
         static_cast<std::string*>(context)->append(static_cast<const char*>(data), size_t(size));
     };
     const int ok = stbi_write_png_to_func(append, &encoded, width, height, 4, rgba.data(), width * 4);
-    require(ok != 0 && !encoded.empty(), concat(path.string(), ": PNG encoding failed"));
-    writeFileAtomic(path, encoded);
+    require(ok != 0 && !encoded.empty(), concat(name, ": PNG encoding failed"));
+    return encoded;
 }
 
-void writePfm(const fs::path& path, int width, int height, const std::vector<float>& values)
+std::string encodePfm(int width, int height, const std::vector<float>& values, const std::string& name)
 {
-    checkImageSize(path, width, height, values.size(), 1);
+    checkImageSize(name, width, height, values.size(), 1);
     std::string bytes = concat("Pf\n", width, " ", height, "\n-1.0\n");
     const size_t header = bytes.size();
     bytes.resize(header + values.size() * 4);
@@ -140,7 +155,17 @@ void writePfm(const fs::path& path, int width, int height, const std::vector<flo
             std::memcpy(out, &bits, 4);
         }
     }
-    writeFileAtomic(path, bytes);
+    return bytes;
+}
+
+void writePng(const fs::path& path, int width, int height, const std::vector<uint8_t>& rgba)
+{
+    writeFileAtomic(path, encodePng(width, height, rgba, path.string()));
+}
+
+void writePfm(const fs::path& path, int width, int height, const std::vector<float>& values)
+{
+    writeFileAtomic(path, encodePfm(width, height, values, path.string()));
 }
 
 FloatImage readPfm(const fs::path& path)

@@ -303,7 +303,10 @@ private:
     {
         checkKeys(value, path, {"size", "generator", "source", "grid", "offset", "material", "seed"});
         WorldDesc world;
-        if (const json* v = member(value, "size")) world.size = ivec3(*v, childPath(path, "size"));
+        if (const json* v = member(value, "size")) {
+            world.size = ivec3(*v, childPath(path, "size"));
+            world.sizeGiven = true;
+        }
         checkSize(world.size, childPath(path, "size"));
         const json* generator = member(value, "generator");
         if (generator) {
@@ -334,7 +337,10 @@ private:
                 if (std::abs(world.offset[axis]) > kMaxVolumeEdge)
                     fail(childPath(path, "offset"), concat("components must be between ", -kMaxVolumeEdge, " and ", kMaxVolumeEdge));
         }
-        if (const json* v = member(value, "material")) world.material = materialId(*v, childPath(path, "material"));
+        if (const json* v = member(value, "material")) {
+            world.material = materialId(*v, childPath(path, "material"));
+            world.materialGiven = true;
+        }
         if (const json* v = member(value, "seed"))
             world.seed = uint32_t(integer(*v, childPath(path, "seed"), 0, std::numeric_limits<uint32_t>::max()));
         return world;
@@ -439,7 +445,10 @@ private:
                 fail(childPath(at, "name"), concat("duplicate entity name \"", entity.name, "\" (also ",
                                                    indexPath(path, previous->second), ")"));
             if (const json* v = member(entry, "shape")) entity.shape = parseShape(*v, childPath(at, "shape"));
-            if (const json* v = member(entry, "material")) entity.material = materialId(*v, childPath(at, "material"));
+            if (const json* v = member(entry, "material")) {
+                entity.material = materialId(*v, childPath(at, "material"));
+                entity.materialGiven = true;
+            }
             if (const json* v = member(entry, "position")) entity.position = vec3(*v, childPath(at, "position"));
             if (const json* v = member(entry, "rotation")) entity.rotation = quaternion(*v, childPath(at, "rotation"));
             if (const json* v = member(entry, "velocity")) entity.velocity = vec3(*v, childPath(at, "velocity"));
@@ -649,7 +658,9 @@ Scene parseScene(const std::string& jsonText, const fs::path& baseDir, const std
         throw Error(concat(displayName, ": invalid JSON: ", jsonMessage(e)));
     }
     try {
-        return SceneParser(displayName, baseDir).parse(root);
+        Scene scene = SceneParser(displayName, baseDir).parse(root);
+        scene.displayName = displayName;
+        return scene;
     } catch (const json::exception& e) {
         // Every access is type-checked first; this only guards against a check that was missed.
         throw Error(concat(displayName, ": ", jsonMessage(e)));

@@ -16,11 +16,13 @@ namespace voxel {
 
 struct WorldDesc {
     glm::ivec3 size{128, 128, 128};
+    bool sizeGiven = false;                // world.size was in the file (else a source's size decides)
     std::string generator = "empty";       // "empty", "terrain", "thesis", or "file" when source is set
     std::filesystem::path source;          // a .vdb or native volume file (absolute after parsing)
     std::string grid;                      // vdb grid name (empty: first importable grid)
     glm::ivec3 offset{0};                  // where the source's voxel (0,0,0) lands in the world
     MaterialId material = 1;               // material for generators and imports
+    bool materialGiven = false;            // world.material was in the file: it then replaces a native source's materials
     uint32_t seed = 1;                     // generator seed (terrain)
 };
 
@@ -36,6 +38,8 @@ struct EntityDesc {
     std::string name;
     ShapeDesc shape;
     MaterialId material = 1;
+    bool materialGiven = false;            // the entity has a "material" key: on a file shape it then
+                                           // replaces the material of every solid voxel of the file
     glm::vec3 position{0.0f};
     glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f}; // w,x,y,z in the file; normalised on load
     glm::vec3 velocity{0.0f};
@@ -82,6 +86,7 @@ struct MaterialDesc {
 
 struct Scene {
     std::filesystem::path file;            // where it was loaded from (empty for in-memory scenes)
+    std::string displayName;               // what error messages call the file (as loadScene was given it)
     WorldDesc world;
     std::vector<MaterialDesc> materials;
     std::vector<EntityDesc> entities;

@@ -9,6 +9,10 @@
 
 namespace voxel {
 
+// Creates one entity from its description; a shape that cannot be built throws an Error naming
+// `context` and the shape's key (e.g. "scene.json: entities[2].shape.file.path: ...").
+Entity spawnEntity(const EntityDesc& desc, Registry& registry, const std::string& context);
+
 // Returns the created entities in scene order.
 std::vector<Entity> spawnSceneEntities(const Scene& scene, Registry& registry);
 

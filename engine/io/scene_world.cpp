@@ -28,11 +28,28 @@ VoxelVolume buildWorldVolume(const Scene& scene)
 {
     const WorldDesc& w = scene.world;
     if (w.generator != "file") return makeWorld(w);
-    VoxelVolume source = loadVolumeFile(w.source, w.grid, w.material);
-    VoxelVolume world(w.size);
-    // Copy the source into the world at the offset, clipped to the world.
+    VoxelVolume source;
+    try {
+        source = loadVolumeFile(w.source, w.grid, w.material);
+    } catch (const Error& e) {
+        throw Error(concat(scene.displayName.empty() ? std::string("scene") : scene.displayName, ": world.source: ", e.what()));
+    }
+    // As for entities: a material given replaces the file's own (a .vdb has none, so it takes it anyway).
+    if (w.materialGiven)
+        for (MaterialId& voxel : source.data())
+            if (voxel != kEmpty) voxel = w.material;
+    // Without a size the world is the source's box placed at the offset (grown to hold it where the
+    // offset is positive); with one, whatever falls outside it is cut off, and the log says so.
+    glm::ivec3 size = w.sizeGiven ? w.size : glm::max(source.size() + w.offset, glm::ivec3(1));
+    if (!w.sizeGiven) checkVolumeSize(size, "world (the source's size plus world.offset)");
     glm::ivec3 lo = glm::max(w.offset, glm::ivec3(0));
-    glm::ivec3 hi = glm::min(w.offset + source.size(), w.size);
+    glm::ivec3 hi = glm::min(w.offset + source.size(), size);
+    glm::ivec3 kept = glm::max(hi - lo, glm::ivec3(0));
+    if (kept != source.size())
+        logWarning(w.source.filename().string(), " (", source.size().x, "x", source.size().y, "x", source.size().z, ") is clipped to ", kept.x, "x", kept.y,
+                   "x", kept.z, " voxels by the world's ", w.sizeGiven ? "size " : "box ", size.x, "x", size.y, "x", size.z, " at offset ", w.offset.x,
+                   ",", w.offset.y, ",", w.offset.z);
+    VoxelVolume world(size);
     for (int z = lo.z; z < hi.z; ++z)
         for (int y = lo.y; y < hi.y; ++y)
             for (int x = lo.x; x < hi.x; ++x) world.set({x, y, z}, source.at(glm::ivec3(x, y, z) - w.offset));

@@ -91,15 +91,15 @@ CpuHit traceCpu(const VoxelVolume& volume, glm::dvec3 o, glm::dvec3 d, double tM
     }
 }
 
-CpuHit traceSceneCpu(const VoxelVolume& world, const std::vector<CpuEntity>& entities, glm::dvec3 o, glm::dvec3 d, int* entity)
+CpuHit traceSceneCpu(const VoxelVolume& world, const std::vector<CpuEntity>& entities, glm::dvec3 o, glm::dvec3 d, int* entity, double tMax)
 {
-    CpuHit best = traceCpu(world, o, d);
+    CpuHit best = traceCpu(world, o, d, tMax);
     int bestEntity = -1;
     for (size_t i = 0; i < entities.size(); ++i) {
         const CpuEntity& e = entities[i];
         glm::dmat3 toLocal = glm::transpose(glm::mat3_cast(glm::normalize(e.rotation)));
         glm::dvec3 localO = toLocal * (o - e.position) + glm::dvec3(e.volume->size()) * 0.5;
-        CpuHit hit = traceCpu(*e.volume, localO, toLocal * d, best.t);
+        CpuHit hit = traceCpu(*e.volume, localO, toLocal * d, std::min(best.t, tMax));
         if (hit.hit && hit.t < best.t) {
             best = hit;
             bestEntity = int(i);

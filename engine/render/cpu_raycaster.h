@@ -35,7 +35,7 @@ struct CpuEntity {
 // Closest hit among the world and the entities; `entity` gets the entity index or -1 for the world.
 // Each entity is traced in its own local space, in double precision.
 CpuHit traceSceneCpu(const VoxelVolume& world, const std::vector<CpuEntity>& entities, glm::dvec3 o, glm::dvec3 d,
-                     int* entity = nullptr);
+                     int* entity = nullptr, double tMax = std::numeric_limits<double>::infinity());
 
 // Per-pixel primary-ray depth for the camera (DESIGN.md convention), +inf on a miss; top row first.
 std::vector<double> referenceDepth(const VoxelVolume& volume, const Camera& camera, int width, int height);

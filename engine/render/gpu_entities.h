@@ -97,6 +97,8 @@ public:
     void commit();
 
     uint32_t entityCount() const { return liveCount_; }
+    // Records the last commit wrote, one per slot (a handle indexes them; unused slots have size 0).
+    uint32_t slotCount() const { return uint32_t(frameRecords_.size()); }
     uint32_t bvhNodeCount() const { return uint32_t(bvh_.nodes.size()); }
     // The BVH of the last commit (CPU copy of what the GPU buffers hold).
     const EntityBvh& bvh() const { return bvh_; }

@@ -11,18 +11,6 @@
 
 namespace voxel {
 
-struct FrameTimings {
-    double rebuildMs = 0.0; // structures derived from the voxels, rebuilt when they changed (0: not this frame)
-    double raycastMs = 0.0; // the beam pass and the raycast
-    double sunGridMs = 0.0; // of which the sun grid's entity lists (frames with entities and shadows)
-    double beamMs = 0.0;    // of which the start passes: the surface splat and the beam pass (tile starts, entity lists)
-    double mainPassMs = 0.0;   // of which the raycast's main pass (all of it when mirrors are not deferred)
-    double mirrorPassMs = 0.0; // of which the mirror pass (deferred mirror rays)
-    bool deferredMirrors = false; // whether the frame deferred its mirror rays (the mirror pass ran)
-    double medianMs = 0.0;
-    double totalMs = 0.0;
-};
-
 // Where the sun height map (voxel_types.h) of a world of `size` lies for one sun direction: its axes,
 // scaled to texels of `texel` voxels, and its depth origin (below every voxel, so heights are positive).
 struct SunMapFrame {

@@ -9,18 +9,6 @@
 
 namespace voxel {
 
-enum class EditOp { SetVoxel, FillSphere, CarveSphere, FillBox, CarveBox, FillCapsule, CarveCapsule, Paint };
-
-struct EditCommand {
-    EditOp op = EditOp::FillBox;
-    glm::ivec3 min{0}, max{0};        // boxes: voxels with min <= (i,j,k) < max
-    glm::vec3 center{0.0f};           // spheres: voxels whose centre (i+.5,j+.5,k+.5) is within radius
-    float radius = 0.0f;              // spheres, capsules, paint (paint covers a sphere)
-    glm::vec3 from{0.0f}, to{0.0f};   // capsules: voxel centres within radius of the segment
-    glm::ivec3 at{0};                 // set
-    MaterialId material = 0;          // fills, set (0 = clear), paint
-};
-
 // Voxels the edit may touch, clipped to [0, volumeSize); empty box (min >= max) if none.
 struct VoxelBox {
     glm::ivec3 min{0}, max{0};

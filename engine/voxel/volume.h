@@ -8,16 +8,9 @@
 
 #include <glm/glm.hpp>
 
+#include "voxel/types.h"
+
 namespace voxel {
-
-using MaterialId = uint8_t;
-constexpr MaterialId kEmpty = 0;
-
-struct Material {
-    glm::vec3 color{0.8f, 0.8f, 0.8f};
-    float reflect = 0.0f;   // mirror reflectivity in [0,1]
-    bool falling = false;   // loose material (sand, rubble) moved by the falling-voxel pass
-};
 
 struct Palette {
     std::array<Material, 256> materials{};

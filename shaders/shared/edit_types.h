@@ -67,9 +67,10 @@ struct PickRay {
 };
 
 struct PickHit {
-    ivec4 voxel;     /* xyz: hit voxel; w: 1 hit, 0 miss */
-    ivec4 normal;    /* xyz: outward face normal; w: material */
+    ivec4 voxel;     /* xyz: hit voxel in the hit volume's local coordinates; w: 1 hit, 0 miss */
+    ivec4 normal;    /* xyz: outward face normal in the hit volume's space; w: material */
     vec4 distance;   /* x: distance along the unit direction to the voxel's entry */
+    ivec4 volume;    /* x: entity pool slot of the hit volume, -1 the world */
 };
 
 VOXEL_SHARED_END
