@@ -8,7 +8,7 @@ packages=(
   libglfw3-dev libglm-dev nlohmann-json3-dev libstb-dev libzstd-dev
   libopenvdb-dev libopenvdb-tools libboost-dev
   libgtest-dev libbenchmark-dev
-  xvfb xauth
+  xvfb xauth doxygen
 )
 missing=()
 for p in "${packages[@]}"; do

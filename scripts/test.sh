@@ -1,9 +1,21 @@
 #!/usr/bin/env bash
 # The test command: installs dependencies, builds, runs the whole GoogleTest suite under ctest on
-# whatever Vulkan device is present (lavapipe without a GPU) with the Khronos validation layer on.
+# whatever Vulkan device is present (lavapipe without a GPU) with the Khronos validation layer on,
+# then builds and runs the example project against the installed package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh -DVOXEL_BUILD_GAME=OFF
 export VOXEL_VALIDATION=1
 ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 900
+
+# The package as an outside project sees it: install, build examples/headless against the installed
+# config (not the source tree) and run it on the entity scene.
+prefix="$(mktemp -d)"
+cmake --install build --prefix "$prefix" >/dev/null
+cmake -S examples/headless -B build/example -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build build/example -j"$(nproc)" >/dev/null
+build/example/headless_example scenes/entities.json build/example/entities.png
+test -s build/example/entities.png
+rm -rf "$prefix"
+echo "example: built against the installed package and ran"

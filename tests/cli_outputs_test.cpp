@@ -25,9 +25,9 @@
 #include "io/native_volume.h"
 #include "io/scene.h"
 #include "io/scene_world.h"
-#include "render/cpu_raycaster.h"
-#include "voxel/edit_command.h"
-#include "voxel/shapes.h"
+#include "grid/cpu_raycaster.h"
+#include "grid/edit_command.h"
+#include "grid/shapes.h"
 
 namespace voxel {
 namespace {

@@ -15,9 +15,9 @@
 #include "io/image_io.h"
 #include "io/scene.h"
 #include "io/scene_world.h"
-#include "render/cpu_raycaster.h"
-#include "voxel/edit_command.h"
-#include "voxel/shapes.h"
+#include "grid/cpu_raycaster.h"
+#include "grid/edit_command.h"
+#include "grid/shapes.h"
 
 #include <glm/gtc/quaternion.hpp>
 

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "voxel/count_octree.h"
+#include "grid/count_octree.h"
 
 namespace voxel {
 namespace {

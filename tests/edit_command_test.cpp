@@ -6,7 +6,7 @@
 #include <limits>
 #include <random>
 
-#include "voxel/edit_command.h"
+#include "grid/edit_command.h"
 
 namespace voxel {
 namespace {

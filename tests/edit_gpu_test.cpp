@@ -24,14 +24,15 @@
 #include "edit/picker.h"
 #include "edit/simulation.h"
 #include "io/scene_entities.h"
-#include "voxel/components.h"
+#include "grid/components.h"
+#include "api/scene_simulation.h"
 #include "cli_test_support.h"
 #include "gpu_test_support.h"
-#include "render/gpu_world.h"
+#include "world/gpu_world.h"
 #include "shaders/edit_double_check_comp.h"
-#include "voxel/count_octree.h"
-#include "voxel/edit_command.h"
-#include "voxel/occupancy_pyramid.h"
+#include "grid/count_octree.h"
+#include "grid/edit_command.h"
+#include "grid/occupancy_pyramid.h"
 
 namespace voxel {
 namespace {
@@ -356,7 +357,7 @@ TEST_F(GpuTest, WorldSimulationAppliesTimedEdits)
                   {"frame": 2, "op": "fill_sphere", "center": [10, 20, 10], "radius": 3.5, "material": 2},
                   {"frame": 5, "op": "set", "at": [1, 30, 1], "material": 3}]
     })", ".", "timed.json");
-    WorldSimulation simulation(context(), scene);
+    WorldSimulation simulation(context(), simulationDesc(scene));
     VoxelVolume reference(scene.world.size);
     for (int frame = 0; frame < 7; ++frame) {
         for (const EditDesc& e : scene.edits)
@@ -388,7 +389,7 @@ TEST_F(GpuTest, EntityTargetedEditsChangeTheEntityVolume)
     })", ".", "entity.json");
     {
         // Without attached entities an entity target is an error naming the scene.
-        WorldSimulation simulation(context(), scene);
+        WorldSimulation simulation(context(), simulationDesc(scene));
         simulation.advanceFrame();
         try {
             simulation.advanceFrame();
@@ -397,7 +398,7 @@ TEST_F(GpuTest, EntityTargetedEditsChangeTheEntityVolume)
             EXPECT_NE(std::string(e.what()).find("no entities attached"), std::string::npos) << e.what();
         }
     }
-    WorldSimulation simulation(context(), scene);
+    WorldSimulation simulation(context(), simulationDesc(scene));
     Registry registry;
     std::vector<Entity> ids = spawnSceneEntities(scene, registry);
     simulation.attachEntities(&registry);

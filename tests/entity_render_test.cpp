@@ -9,11 +9,11 @@
 
 #include "depth_compare.h"
 #include "gpu_test_support.h"
-#include "render/cpu_raycaster.h"
-#include "render/gpu_entities.h"
-#include "render/gpu_world.h"
+#include "grid/cpu_raycaster.h"
+#include "world/gpu_entities.h"
+#include "world/gpu_world.h"
 #include "render/renderer.h"
-#include "voxel/shapes.h"
+#include "grid/shapes.h"
 
 namespace voxel {
 namespace {

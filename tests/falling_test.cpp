@@ -10,9 +10,9 @@
 #include "edit/falling_voxels.h"
 #include "edit/gpu_editor.h"
 #include "gpu_test_support.h"
-#include "render/gpu_world.h"
-#include "voxel/count_octree.h"
-#include "voxel/edit_command.h"
+#include "world/gpu_world.h"
+#include "grid/count_octree.h"
+#include "grid/edit_command.h"
 
 namespace voxel {
 namespace {

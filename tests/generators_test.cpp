@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "io/scene.h"
-#include "voxel/generators.h"
+#include "grid/generators.h"
 
 namespace voxel {
 namespace {

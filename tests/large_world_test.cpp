@@ -8,10 +8,10 @@
 
 #include "depth_compare.h"
 #include "gpu_test_support.h"
-#include "render/cpu_raycaster.h"
-#include "render/gpu_world.h"
+#include "grid/cpu_raycaster.h"
+#include "world/gpu_world.h"
 #include "render/renderer.h"
-#include "voxel/generators.h"
+#include "grid/generators.h"
 
 namespace voxel {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "voxel/generators.h"
-#include "voxel/occupancy_pyramid.h"
+#include "grid/generators.h"
+#include "grid/occupancy_pyramid.h"
 
 namespace voxel {
 namespace {

@@ -9,9 +9,9 @@
 #include "core/error.h"
 #include "edit/picker.h"
 #include "gpu_test_support.h"
-#include "render/cpu_raycaster.h"
-#include "render/gpu_world.h"
-#include "voxel/edit_command.h"
+#include "grid/cpu_raycaster.h"
+#include "world/gpu_world.h"
+#include "grid/edit_command.h"
 
 namespace voxel {
 namespace {

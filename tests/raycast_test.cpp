@@ -15,12 +15,12 @@
 #include "depth_compare.h"
 #include "gpu_test_support.h"
 #include "edit/gpu_editor.h"
-#include "render/cpu_raycaster.h"
-#include "render/gpu_world.h"
+#include "grid/cpu_raycaster.h"
+#include "world/gpu_world.h"
 #include "render/renderer.h"
-#include "voxel/count_octree.h"
-#include "voxel/edit_command.h"
-#include "voxel/shapes.h"
+#include "grid/count_octree.h"
+#include "grid/edit_command.h"
+#include "grid/shapes.h"
 
 namespace voxel {
 namespace {

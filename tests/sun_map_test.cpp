@@ -8,11 +8,11 @@
 
 #include "gpu_test_support.h"
 #include "edit/gpu_editor.h"
-#include "render/gpu_entities.h"
-#include "render/gpu_world.h"
+#include "world/gpu_entities.h"
+#include "world/gpu_world.h"
 #include "render/renderer.h"
-#include "voxel/edit_command.h"
-#include "voxel/shapes.h"
+#include "grid/edit_command.h"
+#include "grid/shapes.h"
 
 namespace voxel {
 namespace {

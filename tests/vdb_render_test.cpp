@@ -9,8 +9,8 @@
 #include "depth_compare.h"
 #include "gpu_test_support.h"
 #include "io/vdb_import.h"
-#include "render/cpu_raycaster.h"
-#include "render/gpu_world.h"
+#include "grid/cpu_raycaster.h"
+#include "world/gpu_world.h"
 #include "render/renderer.h"
 
 namespace voxel {

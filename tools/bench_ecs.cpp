@@ -4,7 +4,7 @@
 #include "core/ecs.h"
 #include "core/log.h"
 #include "core/range_allocator.h"
-#include "render/gpu_entities.h"
+#include "world/gpu_entities.h"
 #include "tools/bench.h"
 
 #include <algorithm>

@@ -11,9 +11,9 @@
 #include "edit/falling_voxels.h"
 #include "edit/gpu_editor.h"
 #include "gpu/context.h"
-#include "render/gpu_world.h"
+#include "world/gpu_world.h"
 #include "tools/bench.h"
-#include "voxel/generators.h"
+#include "grid/generators.h"
 
 namespace voxel::tools {
 namespace {

@@ -10,13 +10,13 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "gpu/context.h"
-#include "render/gpu_entities.h"
-#include "render/gpu_world.h"
+#include "world/gpu_entities.h"
+#include "world/gpu_world.h"
 #include "render/renderer.h"
 #include "tools/bench.h"
 #include "tools/commands.h"
-#include "voxel/generators.h"
-#include "voxel/shapes.h"
+#include "grid/generators.h"
+#include "grid/shapes.h"
 
 #include <glm/gtc/quaternion.hpp>
 #include <cmath>

@@ -9,12 +9,8 @@
 
 #include "core/error.h"
 #include "core/log.h"
-#include "edit/picker.h"
-#include "edit/simulation.h"
-#include "gpu/context.h"
-#include "io/scene.h"
-#include "io/scene_entities.h"
-#include "render/entity_systems.h"
+#include "voxel/engine.h"
+#include "voxel/image.h"
 #include "tools/commands.h"
 
 namespace voxel::tools {
@@ -67,39 +63,12 @@ int runPick(const Args& args)
     const int frames = flagInt(args, "--frames", 1);
     require(frames >= 0 && frames <= 1000000, "--frames: must be in 0..1000000");
 
-    Scene scene = loadScene(positional[0]);
-    gpu::ContextDesc contextDesc;
-    contextDesc.device = flagValue(args, "--device");
-    gpu::Context context(contextDesc);
-    WorldSimulation simulation(context, scene);
-    GpuEntityPool entityPool(context); // before the registry: it must outlive the entities' hooks
-    Registry registry;
-    spawnSceneEntities(scene, registry);
-    connectEntityPool(registry, entityPool);
-    simulation.attachEntities(&registry);
-    for (int f = 0; f < frames; ++f) simulation.advanceFrame();
-    syncEntitiesToGpu(registry, entityPool);
-    PickResult hit;
-    std::string volume = "world";
-    if (hasFlag(args, "--cpu")) {
-        std::vector<CpuEntity> entities;
-        std::vector<std::string> names;
-        registry.view<EntityName, Transform, VoxelBody>().each([&](Entity, EntityName& name, Transform& transform, VoxelBody& body) {
-            entities.push_back({&body.volume, glm::dvec3(transform.position), glm::dquat(transform.rotation)});
-            names.push_back(name.name);
-        });
-        hit = pickCpu(simulation.world().downloadVolume(), origin, dir, std::numeric_limits<double>::infinity(), entities);
-        if (hit.hit && hit.entity >= 0) volume = names[size_t(hit.entity)];
-    } else {
-        GpuPicker picker(context, simulation.world(), &entityPool);
-        hit = picker.pick(PickRequest{glm::vec3(origin), glm::vec3(dir), 0.0f});
-        if (hit.hit && hit.entity >= 0)
-            registry.view<EntityName, GpuEntity>().each([&](Entity, EntityName& name, GpuEntity& gpu) {
-                if (int(gpu.handle) == hit.entity) volume = name.name;
-            });
-    }
-    if (context.validationMessageCount() > 0)
-        throw Error(concat(context.validationMessageCount(), " Vulkan validation message(s); see the log above"));
+    Engine engine(EngineDesc{flagValue(args, "--device")});
+    engine.loadScene(positional[0]);
+    for (int f = 0; f < frames; ++f) engine.step();
+    const PickHit hit = hasFlag(args, "--cpu") ? engine.pickReference(origin, dir) : engine.pick(glm::vec3(origin), glm::vec3(dir));
+    requireNoValidationMessages(engine);
+    const std::string volume = hit.entity ? engine.entity(*hit.entity).name : std::string("world");
     if (hasFlag(args, "--json")) {
         if (hit.hit)
             std::printf("{\"hit\": true, \"volume\": %s, \"voxel\": [%d, %d, %d], \"normal\": [%d, %d, %d], \"distance\": %.9g, \"material\": %d}\n",

@@ -6,19 +6,11 @@
 
 #include "core/error.h"
 #include "core/log.h"
-#include "edit/simulation.h"
-#include "gpu/context.h"
-#include "io/image_io.h"
-#include "io/scene.h"
-#include "io/scene_entities.h"
-#include "io/scene_world.h"
-#include "render/entity_systems.h"
-#include "render/gpu_world.h"
-#include "render/renderer.h"
+#include "voxel/engine.h"
+#include "voxel/image.h"
 #include "tools/commands.h"
 #include "tools/outputs.h"
 #include "tools/outputs.h"
-#include "voxel/edit_command.h"
 
 namespace voxel::tools {
 namespace {
@@ -99,44 +91,31 @@ int runRender(const Args& args)
         images.push_back(image);
     }
 
-    Scene scene = loadScene(positional[0]);
-    RenderSettings settings = sceneRenderSettings(scene);
+    Engine engine(EngineDesc{flagValue(args, "--device")});
+    engine.loadScene(positional[0]);
+    RenderSettings settings = engine.renderSettings();
     settings.width = flagInt(args, "--width", settings.width);
     settings.height = flagInt(args, "--height", settings.height);
     require(settings.width >= 1 && settings.width <= 16384, "--width: must be in 1..16384");
     require(settings.height >= 1 && settings.height <= 16384, "--height: must be in 1..16384");
     if (hasFlag(args, "--no-octree")) settings.useOctree = false;
     if (hasFlag(args, "--median")) settings.medianFilter = true;
-
-    gpu::ContextDesc contextDesc;
-    contextDesc.device = flagValue(args, "--device");
-    gpu::Context context(contextDesc);
-    // Frames advance on the GPU: the edits of frame f (and one moving-voxel tick) before frame f's image.
-    // Entity-targeted edits change the entity's own volume (exact CPU edit, re-uploaded with its counts).
-    WorldSimulation simulation(context, scene);
-    GpuEntityPool entityPool(context); // before the registry: it must outlive the entities' hooks
-    Registry registry;
-    spawnSceneEntities(scene, registry);
-    connectEntityPool(registry, entityPool);
-    simulation.attachEntities(&registry);
-    Renderer renderer(context, settings.width, settings.height);
+    engine.setRenderSettings(settings);
     double gpuMs = 0.0;
     auto renderImage = [&](const ImageFiles& image) {
-        syncEntitiesToGpu(registry, entityPool);
-        gpuMs += renderer.render(simulation.world(), &entityPool, sceneCamera(scene), settings).totalMs;
-        outputs.stage(image.color, encodePng(settings.width, settings.height, renderer.readColor(), image.color));
-        if (!image.depth.empty()) outputs.stage(image.depth, encodePfm(settings.width, settings.height, renderer.readDepth(), image.depth));
-        if (!image.heat.empty())
-            outputs.stage(image.heat, encodePng(settings.width, settings.height, heatmapImage(renderer.readHeat()), image.heat));
+        gpuMs += engine.render().totalMs;
+        outputs.stage(image.color, encodePng(settings.width, settings.height, engine.readColor(), image.color));
+        if (!image.depth.empty()) outputs.stage(image.depth, encodePfm(settings.width, settings.height, engine.readDepth(), image.depth));
+        if (!image.heat.empty()) outputs.stage(image.heat, encodePng(settings.width, settings.height, engine.heatImage(), image.heat));
     };
+    // Frame f's timed edits (and one moving-voxel tick) come before frame f's image.
     size_t next = 0;
     if (images[next].frame == 0) renderImage(images[next++]);
     for (int frame = 1; frame <= frames; ++frame) {
-        simulation.advanceFrame();
+        engine.step();
         if (next < images.size() && images[next].frame == frame) renderImage(images[next++]);
     }
-    if (context.validationMessageCount() > 0)
-        throw Error(concat(context.validationMessageCount(), " Vulkan validation message(s); see the log above"));
+    requireNoValidationMessages(engine);
     outputs.commit();
 
     const std::string what = sequence ? concat(images.size(), images.size() == 1 ? " image" : " images", " of ", settings.width, "x", settings.height,

@@ -7,13 +7,8 @@
 
 #include "core/error.h"
 #include "core/log.h"
-#include "edit/simulation.h"
-#include "gpu/context.h"
-#include "io/image_io.h"
-#include "io/scene.h"
-#include "io/scene_entities.h"
-#include "voxel/components.h"
-#include "io/scene_world.h"
+#include "voxel/engine.h"
+#include "voxel/image.h"
 #include "tools/commands.h"
 #include "tools/outputs.h"
 
@@ -52,51 +47,41 @@ int runSimulate(const Args& args)
     outputs.addInput(positional[0]);
     outputs.add("--out", out, ".json");
 
-    Scene scene = loadScene(positional[0]);
-    gpu::ContextDesc contextDesc;
-    contextDesc.device = flagValue(args, "--device");
-    gpu::Context context(contextDesc);
-    WorldSimulation simulation(context, scene);
-    Registry registry;
-    std::vector<Entity> entityIds = spawnSceneEntities(scene, registry);
-    simulation.attachEntities(&registry);
-    uint64_t moved = 0;
+    Engine engine(EngineDesc{flagValue(args, "--device")});
+    engine.loadScene(positional[0]);
+    uint64_t moved = 0, movedLast = 0;
     for (int step = 0; step < steps; ++step) {
-        simulation.advanceFrame();
-        moved += simulation.lastFrame().falling.movedVoxels;
+        movedLast = engine.step().movedVoxels;
+        moved += movedLast;
     }
-    require(context.validationMessageCount() == 0, concat(context.validationMessageCount(), " Vulkan validation message(s); see the log above"));
-    const glm::ivec3 size = simulation.world().size();
+    requireNoValidationMessages(engine);
+    const glm::ivec3 size = engine.worldSize();
+    const uint64_t solid = engine.worldSolidCount();
 
     nlohmann::json state;
     state["steps"] = steps;
-    state["world"] = {{"size", {size.x, size.y, size.z}},
-                      {"solid_voxels", simulation.solidCount()},
-                      {"moving_voxels_last_step", simulation.lastFrame().falling.movedVoxels},
-                      {"voxel_moves", moved}};
+    state["world"] = {{"size", {size.x, size.y, size.z}}, {"solid_voxels", solid}, {"moving_voxels_last_step", movedLast}, {"voxel_moves", moved}};
     // Entities do not move yet (the physics issue simulates them): they are listed as the scene
     // places them, so the file's format is the one later versions fill in.
     nlohmann::json entities = nlohmann::json::array();
-    for (Entity id : entityIds) {
-        const Transform& transform = registry.get<Transform>(id);
-        const Motion& motion = registry.get<Motion>(id);
-        const glm::quat q = transform.rotation;
-        const uint64_t voxels = registry.get<VoxelBody>(id).volume.solidCount(); // after entity edits
-        entities.push_back({{"name", registry.get<EntityName>(id).name},
-                            {"position", vec3Json(transform.position)},
+    for (EntityId id : engine.entities()) {
+        const EntityState entity = engine.entity(id);
+        const glm::quat q = entity.rotation;
+        entities.push_back({{"name", entity.name},
+                            {"position", vec3Json(entity.position)},
                             {"rotation", {q.w, q.x, q.y, q.z}},
-                            {"velocity", vec3Json(motion.velocity)},
-                            {"angular_velocity", vec3Json(motion.angularVelocity)},
-                            {"voxel_count", voxels},
-                            {"mass", double(voxels)},
-                            {"dynamic", motion.dynamic},
-                            {"asleep", !motion.dynamic}});
+                            {"velocity", vec3Json(entity.velocity)},
+                            {"angular_velocity", vec3Json(entity.angularVelocity)},
+                            {"voxel_count", entity.solidVoxels},
+                            {"mass", double(entity.solidVoxels)},
+                            {"dynamic", entity.dynamic},
+                            {"asleep", !entity.dynamic}});
     }
     state["entities"] = entities;
     state["physics_simulated"] = false;
     outputs.stage(out, state.dump(2) + "\n");
     outputs.commit();
-    logInfo("simulated ", steps, " frames: ", simulation.solidCount(), " solid voxels, ", moved, " voxel moves");
+    logInfo("simulated ", steps, " frames: ", solid, " solid voxels, ", moved, " voxel moves");
     return 0;
 }
 

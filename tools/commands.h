@@ -5,6 +5,10 @@
 #include <string>
 #include <vector>
 
+namespace voxel {
+class Engine;
+}
+
 namespace voxel::tools {
 
 using Args = std::vector<std::string>;
@@ -15,6 +19,9 @@ int runPick(const Args& args);
 int runImport(const Args& args);
 int runInfo(const Args& args);
 int runBench(const Args& args);
+
+// Throws an Error when the engine's validation layer said anything (the messages are in the log).
+void requireNoValidationMessages(const Engine& engine);
 
 // Whole-string numbers (std::stol / std::stod that must consume every character); nullopt otherwise.
 std::optional<long> parseInteger(const std::string& text);

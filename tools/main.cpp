@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "tools/commands.h"
+#include "voxel/engine.h"
 
 namespace voxel::tools {
 
@@ -29,6 +30,12 @@ std::string flagValue(const Args& args, const std::string& flag, const std::stri
             return args[i + 1];
         }
     return fallback;
+}
+
+void requireNoValidationMessages(const Engine& engine)
+{
+    const size_t messages = engine.validationMessageCount();
+    require(messages == 0, concat(messages, " Vulkan validation message(s); see the log above"));
 }
 
 std::optional<long> parseInteger(const std::string& text)

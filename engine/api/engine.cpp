@@ -5,6 +5,7 @@
 
 #include <map>
 
+#include "api/scene_simulation.h"
 #include "core/ecs.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -14,9 +15,9 @@
 #include "io/scene.h"
 #include "io/scene_entities.h"
 #include "io/scene_world.h"
-#include "render/entity_systems.h"
+#include "world/entity_systems.h"
 #include "render/renderer.h"
-#include "voxel/components.h"
+#include "grid/components.h"
 
 namespace voxel {
 namespace {
@@ -273,17 +274,17 @@ void Engine::setDynamic(EntityId entity, bool dynamic) { impl_->state().registry
 
 void Engine::queueEdit(const Edit& edit) { impl_->state().simulation->queue().push(edit.command, edit.target); }
 
-void Engine::step(double dt)
+StepStats Engine::step(double dt)
 {
     WorldState& world = impl_->state();
     world.simulation->advanceFrame();
     impl_->time += dt > 0.0 ? dt : world.dt;
     const FrameReport& report = world.simulation->lastFrame();
-    if (impl_->editHandlers.empty()) return;
     for (const auto& [target, command] : report.appliedEdits) {
         EditAppliedEvent event{report.frame, target, command};
         for (const auto& [token, handler] : impl_->editHandlers) handler(event);
     }
+    return {report.frame, report.appliedEdits.size(), report.edits.changedVoxels, report.falling.movedVoxels};
 }
 
 int Engine::frame() const { return impl_->state().simulation->frame(); }

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "voxel/edit_command.h"
+#include "grid/edit_command.h"
 
 namespace voxel {
 

@@ -3,7 +3,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
-#include "voxel/components.h"
+#include "grid/components.h"
 
 namespace voxel {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "core/ecs.h"
-#include "voxel/edit_command.h"
+#include "grid/edit_command.h"
 
 namespace voxel {
 

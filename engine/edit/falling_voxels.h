@@ -13,8 +13,8 @@
 #include <cstdint>
 
 #include "gpu/resources.h"
-#include "render/gpu_world.h"
-#include "voxel/volume.h"
+#include "world/gpu_world.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

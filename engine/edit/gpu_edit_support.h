@@ -3,7 +3,7 @@
 // shaders rely on.
 #pragma once
 #include "gpu/resources.h"
-#include "render/gpu_world.h"
+#include "world/gpu_world.h"
 
 namespace voxel::edit_gpu {
 

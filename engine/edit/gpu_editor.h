@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "gpu/resources.h"
-#include "render/gpu_world.h"
-#include "voxel/edit_command.h"
-#include "voxel/volume.h"
+#include "world/gpu_world.h"
+#include "grid/edit_command.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

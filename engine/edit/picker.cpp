@@ -8,7 +8,7 @@
 #include "core/log.h"
 #include "edit/gpu_edit_support.h"
 #include "edit_types.h"
-#include "render/cpu_raycaster.h"
+#include "grid/cpu_raycaster.h"
 #include "shaders/pick_comp.h"
 
 namespace voxel {

@@ -12,10 +12,10 @@
 #include <glm/glm.hpp>
 
 #include "gpu/resources.h"
-#include "render/cpu_raycaster.h"
-#include "render/gpu_entities.h"
-#include "render/gpu_world.h"
-#include "voxel/volume.h"
+#include "grid/cpu_raycaster.h"
+#include "world/gpu_entities.h"
+#include "world/gpu_world.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

@@ -11,9 +11,9 @@
 #include "edit/falling_voxels.h"
 #include "edit/gpu_editor.h"
 #include "gpu/context.h"
-#include "io/scene.h"
-#include "io/scene_world.h"
-#include "render/gpu_world.h"
+#include "grid/edit_command.h"
+#include "grid/volume.h"
+#include "world/gpu_world.h"
 
 namespace voxel {
 
@@ -35,18 +35,9 @@ struct SimulationDesc {
     std::string name = "world"; // for error messages, e.g. the scene file's name
 };
 
-// The scene's world (generator or file), palette, leaf size and timed edits. Inline: the io library
-// sits above this one, so only its callers link it.
-inline SimulationDesc simulationDesc(const Scene& scene)
-{
-    return {buildWorldVolume(scene), scene.palette(), scene.render.leafSize, scene.edits,
-            scene.file.empty() ? std::string("scene") : scene.file.filename().string()};
-}
-
 class WorldSimulation {
 public:
     WorldSimulation(gpu::Context& context, const SimulationDesc& desc);
-    WorldSimulation(gpu::Context& context, const Scene& scene) : WorldSimulation(context, simulationDesc(scene)) {}
 
     // Applies the timed edits whose frame is frame() and the queued ones, runs one moving-voxel tick,
     // and advances frame() by one. Edits naming an entity go to that entity's voxel body in the

@@ -8,7 +8,7 @@
 
 #include <glm/glm.hpp>
 
-#include "voxel/volume.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

@@ -9,22 +9,11 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "voxel/edit_command.h"
-#include "voxel/volume.h"
+#include "grid/edit_command.h"
+#include "grid/generators.h"
+#include "grid/volume.h"
 
 namespace voxel {
-
-struct WorldDesc {
-    glm::ivec3 size{128, 128, 128};
-    bool sizeGiven = false;                // world.size was in the file (else a source's size decides)
-    std::string generator = "empty";       // "empty", "terrain", "thesis", or "file" when source is set
-    std::filesystem::path source;          // a .vdb or native volume file (absolute after parsing)
-    std::string grid;                      // vdb grid name (empty: first importable grid)
-    glm::ivec3 offset{0};                  // where the source's voxel (0,0,0) lands in the world
-    MaterialId material = 1;               // material for generators and imports
-    bool materialGiven = false;            // world.material was in the file: it then replaces a native source's materials
-    uint32_t seed = 1;                     // generator seed (terrain)
-};
 
 struct ShapeDesc {
     enum class Kind { Sphere, Box, Vdb, File } kind = Kind::Box;
@@ -71,12 +60,6 @@ struct PhysicsDesc {
     glm::vec3 gravity{0.0f, -9.81f, 0.0f}; // m/s^2
     float dt = 1.0f / 60.0f;               // s
     float voxelSizeM = 0.1f;               // metres per voxel
-};
-
-struct EditDesc {
-    int frame = 0;
-    std::string target;                    // empty: the world; else an entity name
-    EditCommand command;
 };
 
 struct MaterialDesc {

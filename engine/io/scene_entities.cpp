@@ -4,8 +4,8 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "io/scene_world.h"
-#include "voxel/components.h"
-#include "voxel/shapes.h"
+#include "grid/components.h"
+#include "grid/shapes.h"
 
 namespace voxel {
 namespace {

@@ -4,7 +4,6 @@
 #include <vector>
 
 #include "core/ecs.h"
-#include "edit/entity_edits.h" // findEntity
 #include "io/scene.h"
 
 namespace voxel {

@@ -7,7 +7,7 @@
 #include "core/log.h"
 #include "io/native_volume.h"
 #include "io/vdb_import.h"
-#include "voxel/generators.h"
+#include "grid/generators.h"
 
 namespace voxel {
 

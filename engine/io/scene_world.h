@@ -2,8 +2,8 @@
 // its offset), the camera and the render settings.
 #pragma once
 #include "io/scene.h"
-#include "render/camera.h"
-#include "voxel/volume.h"
+#include "grid/camera.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

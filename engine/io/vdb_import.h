@@ -13,7 +13,7 @@
 #include <glm/glm.hpp>
 
 #include "core/error.h"
-#include "voxel/volume.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

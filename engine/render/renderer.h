@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "gpu/resources.h"
-#include "render/camera.h"
-#include "render/gpu_entities.h"
-#include "render/gpu_world.h"
+#include "grid/camera.h"
+#include "world/gpu_entities.h"
+#include "world/gpu_world.h"
 
 namespace voxel {
 

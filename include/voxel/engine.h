@@ -89,6 +89,14 @@ struct PickHit {
     MaterialId material = kEmpty;
 };
 
+// What one step() did.
+struct StepStats {
+    int frame = 0;             // the frame it advanced
+    size_t editsApplied = 0;   // world and entity edits
+    uint64_t changedVoxels = 0; // world voxels whose material the edits changed
+    uint64_t movedVoxels = 0;  // falling voxels the tick moved
+};
+
 // Sent from step() for every edit it applied, in order.
 struct EditAppliedEvent {
     int frame = 0;      // the frame step() advanced
@@ -132,7 +140,7 @@ public:
     void queueEdit(const Edit& edit);
     // Advances one frame: the scene's timed edits of frame() and the queued edits, then one tick of
     // the moving voxels. dt (seconds; <= 0: the scene's physics.dt) advances time().
-    void step(double dt = 0.0);
+    StepStats step(double dt = 0.0);
     int frame() const;
     double time() const;
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace voxel {
@@ -11,5 +12,9 @@ namespace voxel {
 void writePng(const std::filesystem::path& path, int width, int height, const std::vector<uint8_t>& rgba);
 // values: width * height floats, top row first (stored bottom row first, as PFM wants).
 void writePfm(const std::filesystem::path& path, int width, int height, const std::vector<float>& values);
+
+// The bytes writePng and writePfm write; `name` is what error messages call the image.
+std::string encodePng(int width, int height, const std::vector<uint8_t>& rgba, const std::string& name = "PNG image");
+std::string encodePfm(int width, int height, const std::vector<float>& values, const std::string& name = "PFM image");
 
 } // namespace voxel

@@ -3,7 +3,7 @@
  * std430 for storage buffers; only 16-byte vectors are used so both languages agree without padding
  * rules. tests/gpu_layout_test.cpp checks sizes and offsets against the shader's view.
  *
- * Count octree memory layout (one storage buffer of uint32, identical to engine/voxel/count_octree.h):
+ * Count octree memory layout (one storage buffer of uint32, identical to engine/grid/count_octree.h):
  *
  *   level 0  cells of edge B = 1 << leafShift      dims d0 = ceil(size / B)      at offset 0
  *   level 1  cells of edge 2B                       dims d1 = ceil(size / 2B)     at offset |d0|

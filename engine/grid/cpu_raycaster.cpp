@@ -1,5 +1,5 @@
 // CPU reference traversal.
-#include "render/cpu_raycaster.h"
+#include "grid/cpu_raycaster.h"
 
 #include <algorithm>
 #include <cmath>

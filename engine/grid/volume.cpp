@@ -1,5 +1,5 @@
 // VoxelVolume storage and size checks.
-#include "voxel/volume.h"
+#include "grid/volume.h"
 
 #include <algorithm>
 

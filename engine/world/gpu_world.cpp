@@ -1,5 +1,5 @@
 // GpuWorld: allocation, uploads and the GPU octree build.
-#include "render/gpu_world.h"
+#include "world/gpu_world.h"
 
 #include <algorithm>
 

@@ -5,9 +5,16 @@
 
 #include <glm/glm.hpp>
 
-#include "voxel/volume.h"
+#include "grid/volume.h"
 
 namespace voxel {
+
+// An edit at a frame of a scene's timeline, of the world or of an entity.
+struct EditDesc {
+    int frame = 0;
+    std::string target;                    // empty: the world; else an entity name
+    EditCommand command;
+};
 
 // Voxels the edit may touch, clipped to [0, volumeSize); empty box (min >= max) if none.
 struct VoxelBox {

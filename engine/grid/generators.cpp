@@ -1,6 +1,6 @@
 // Procedural world generators. Shapes are defined in coordinates normalised to the volume size so
 // a 32^3 and a 1024^3 world look alike; heavy per-voxel filling is split over threads by z slabs.
-#include "voxel/generators.h"
+#include "grid/generators.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
-#include "io/scene.h" // WorldDesc only (plain data; no link dependency on the io library)
-#include "voxel/edit_command.h"
+#include "grid/edit_command.h"
 
 namespace voxel {
 namespace {

@@ -1,12 +1,12 @@
 // ECS components of voxel entities: plain structs, no behaviour. Systems are free functions over
-// registry views (engine/render/entity_systems.h, physics later).
+// registry views (engine/world/entity_systems.h, physics later).
 #pragma once
 #include <string>
 
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "voxel/volume.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

@@ -1,6 +1,6 @@
 // GpuEntityPool: pool allocation, batched uploads, per-frame records, and the binned-SAH BVH build
 // it runs every frame.
-#include "render/gpu_entities.h"
+#include "world/gpu_entities.h"
 
 #include <algorithm>
 #include <bit>

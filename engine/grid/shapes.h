@@ -1,7 +1,7 @@
 // Voxel volumes of the scene file's entity shapes. A shape's volume is its own AABB: voxel (i,j,k)
 // occupies [i,i+1)x[j,j+1)x[k,k+1) in local space, and the entity's position is the box centre.
 #pragma once
-#include "voxel/volume.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

@@ -1,5 +1,5 @@
 // Entity shape volumes.
-#include "voxel/shapes.h"
+#include "grid/shapes.h"
 
 #include <cmath>
 

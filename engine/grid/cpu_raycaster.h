@@ -7,8 +7,8 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "render/camera.h"
-#include "voxel/volume.h"
+#include "grid/camera.h"
+#include "grid/volume.h"
 
 namespace voxel {
 

@@ -1,5 +1,5 @@
 // Occupancy pyramid: level layout and the CPU build.
-#include "voxel/occupancy_pyramid.h"
+#include "grid/occupancy_pyramid.h"
 
 #include "core/error.h"
 

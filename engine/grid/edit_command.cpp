@@ -1,7 +1,7 @@
 // CPU reference of the voxel edit commands: which voxels an edit covers and what they hold after it.
 // GPU edit passes must reproduce these formulas bit for bit (see "Coverage formulas" below), so that
 // the CPU reference and the GPU agree on every voxel, boundary voxels included.
-#include "voxel/edit_command.h"
+#include "grid/edit_command.h"
 
 // The coverage tests below must round exactly as specified: no fused multiply-add, whatever -march.
 #if defined(__clang__)

@@ -3,8 +3,8 @@
 // and the pool committed.
 #pragma once
 #include "core/ecs.h"
-#include "render/gpu_entities.h"
-#include "voxel/components.h"
+#include "world/gpu_entities.h"
+#include "grid/components.h"
 
 namespace voxel {
 

@@ -14,8 +14,8 @@
 #include "core/range_allocator.h"
 #include "core/serial.h"
 #include "gpu/resources.h"
-#include "voxel/count_octree.h"
-#include "voxel/volume.h"
+#include "grid/count_octree.h"
+#include "grid/volume.h"
 #include "voxel_types.h"
 
 namespace voxel {

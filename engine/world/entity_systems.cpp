@@ -1,5 +1,5 @@
 // Entity render systems.
-#include "render/entity_systems.h"
+#include "world/entity_systems.h"
 
 #include <vector>
 

@@ -1,5 +1,5 @@
 // Count octree layout and CPU build.
-#include "voxel/count_octree.h"
+#include "grid/count_octree.h"
 
 #include <algorithm>
 #include <thread>

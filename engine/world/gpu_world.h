@@ -7,9 +7,9 @@
 
 #include "core/serial.h"
 #include "gpu/resources.h"
-#include "voxel/count_octree.h"
-#include "voxel/occupancy_pyramid.h"
-#include "voxel/volume.h"
+#include "grid/count_octree.h"
+#include "grid/occupancy_pyramid.h"
+#include "grid/volume.h"
 #include "voxel_types.h"
 
 namespace voxel {
