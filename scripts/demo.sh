@@ -1,10 +1,17 @@
 #!/usr/bin/env bash
-# The main job: installs dependencies, builds, and runs the demo. Until the sandbox game lands this
-# renders the thesis test scene (512^3) with shadows and reflections, plus depth and heat map.
+# The main job: installs dependencies, builds, and runs the sandbox demo on the thesis scene: in a
+# window where there is a display, otherwise headless, playing a recorded session of carving and
+# painting and writing the first and last frames as screenshots.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 mkdir -p out
-./build/voxel render scenes/thesis.json --out out/thesis.png --depth out/thesis-depth.pfm --heatmap out/thesis-heat.png
-echo "demo: wrote $(pwd)/out/thesis.png (and thesis-depth.pfm, thesis-heat.png)"
+if [[ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]]; then
+  ./build/voxel-sandbox --scene scenes/thesis.json
+else
+  ./build/voxel-sandbox --headless --scene scenes/thesis.json --script game/scripts/demo.json --width 1280 --height 720 \
+    --before out/sandbox-before.png --screenshot out/sandbox-after.png
+  echo "demo: no display, so the sandbox played game/scripts/demo.json headless:"
+  echo "      $(pwd)/out/sandbox-before.png (first frame) and $(pwd)/out/sandbox-after.png (after the carves)"
+fi

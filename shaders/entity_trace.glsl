@@ -8,8 +8,8 @@
 
 // The DDA's view of one entity comes in as parameters, loaded from its record once per entity, all
 // but the count levels' offsets: those are read from the record where a level is tested. Eight
-// offsets held through the walk cost more registers than the reads cost (H100, 1,000 entities at 4K,
-// shadows: 1.94 against 2.03 ms; with a reflection 3.69 against 3.78).
+// offsets held through the walk cost more registers than the reads cost (measured with 1,000
+// entities: docs/benchmark-history.md).
 uint entityCount(ivec3 size, int leafShift, int levelBase, int level, ivec3 voxel)
 {
     int shift = leafShift + level;

@@ -48,7 +48,7 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
         worldEnd = min(worldEnd, tBest);
     }
     // Shadow rays: any entity hit ends the ray, so their cell's entities go before the world walk
-    // (H100, 1,000 entities at 4K with shadows: 1.57 against 1.60 ms).
+    // (measured: docs/benchmark-history.md).
     bool shadowList = fromList && anyHit;
     if (shadowList) {
         for (int i = 0; i < listed; ++i)
@@ -61,7 +61,7 @@ SceneHit traceScene(vec3 o, vec3 d, float worldStart, float worldEnd, int worldL
         if (useOctree) {
             // A jump is a second walk from worldJump.y at level 0, where the first from the camera
             // passed worldJump.x without a hit. Both are one call site in a loop: a check inside the
-            // walk's step cost an H100 12% of its 4K primary pass, a second inlined walk its code size.
+            // walk's step costs every step of every ray, a second inlined walk doubles its code.
             float from = worldStart, end = WORLD_JUMPS ? min(worldEnd, worldJump.x) : worldEnd;
             int level = worldLevel;
             for (;;) {

@@ -46,8 +46,8 @@ void main()
     }
     // The projected box is a hexagon whose edges run along the three projected box edges, so beyond
     // the bounding rectangle's axes, a cell it misses is apart from it along one of those edges'
-    // normals (separating axes of two convex polygons). H100, 1,000 entities at 4K with shadows: 1.60
-    // against 1.72 ms with the rectangle alone. A hundredth of a texel covers the rounding of the
+    // normals (separating axes of two convex polygons); fewer cells list an entity than with the
+    // rectangle alone, which measured faster (docs/benchmark-history.md). A hundredth of a texel covers the rounding of the
     // corners and of the rays' projections.
     const float margin = 0.01;
     const float halfCell = 0.5 * float(SUN_CELL_TEXELS);

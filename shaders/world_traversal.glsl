@@ -11,39 +11,30 @@
 // only a descent rounds the ray's point, to pick the child that holds it. So consecutive cells share
 // a face and float error can only choose between cells the ray touches within ulps of an edge, the
 // argument of traversal_body.glsl. (That function's exit-point form, which rounds at every step on
-// the coarse levels, measured 20-30% slower over this pyramid on an H100.)
+// the coarse levels, measured slower over this pyramid on GPUs.)
 
 // The loop comes in two forms that visit the same cells and compute the same distances bit for bit
 // (PREDICATED_WORLD_WALK, a specialization constant of the includer, picks one per device):
 //  - indexed: the step updates `cell[axis]` and `tMax[axis]` and the word is re-read when the ray's
 //    group changes. Fewest operations; what lavapipe runs fastest.
-//  - predicated (GPUs): profiled with Nsight Compute on a CUDA port, the indexed loop is bound by the
-//    integer/logic pipe (73% busy, 124 warp instructions per iteration, 9% FP32): dynamic indexing
-//    becomes chains of selects and predicated constant loads, and the group-key compare runs on every
-//    step. Here each axis is updated under its own predicate, the exit faces are kept as floats
-//    (integers, exact) so the distances are FP32 work, the bounds test is one unsigned compare per axis
-//    against the level's last cell, and the word is read again only when the level changes (a step
-//    that leaves the group always climbs). 0.668 against 0.689 ms for 4K primary rays and 1.74
-//    against 1.85 ms with shadows and a reflection on an H100; 25% slower on lavapipe.
+//  - predicated (GPUs): profiled on a CUDA port, the indexed loop is bound by the integer/logic pipe:
+//    dynamic indexing becomes chains of selects and predicated constant loads, and the group-key
+//    compare runs on every step. Here each axis is updated under its own predicate, the exit faces
+//    are kept as floats (integers, exact) so the distances are FP32 work, the bounds test is one
+//    unsigned compare per axis against the level's last cell, and the word is read again only when
+//    the level changes (a step that leaves the group always climbs). Faster on GPUs, slower on
+//    lavapipe.
 //
-// Lazy climbs (predicated form, GPUs, images from 1.5 M pixels; the renderer's choice): near surfaces a
-// step out of a group nearly always climbs one level only to find the parent cell occupied and
-// descend again, two iterations that move nothing. The step stays at its level instead when the word
-// says the next cell is worth it (see the step). H100, thesis world (session 9): 4K primary rays 0.544
-// against 0.617 ms (9.3 against 10.1 iterations per pixel), with shadows 0.824 against 0.949, with a
-// reflection 1.016 against 1.161; 1920x1088 0.247 against 0.267; smaller images lose (renderer.cpp).
-// Tried with them: the descent to the voxels reading its voxel in the same iteration (8.6 iterations
-// per pixel at 4K, but 0.598 ms, and 0.643 without the lazy climbs: the descent's work then runs in
-// every iteration a lane of the warp descends); group climbs at level 0 only (0.574) or levels 0 and 1
-// (0.571); the voxel climb alone (0.580); exit distances as one fma (0.566, no gain).
+// Lazy climbs (predicated form, GPUs, large images; the render policy's choice): near surfaces a step
+// out of a group nearly always climbs one level only to find the parent cell occupied and descend
+// again, two iterations that move nothing. The step stays at its level instead when the word says the
+// next cell is worth it (see the step). Faster for large images, slower for small ones.
 //
-// Tried and not kept (session 6): descending up to three levels in one iteration, the words of all
-// of them read together (each is addressed by the voxel at the ray's point alone): fewer iterations
-// (4K primary rays 8.0 against 10.1 per pixel) but slower (H100, 4K with shadows and a reflection
-// 1.45 against 1.24 ms), since the lanes of a warp that step pay for the larger descent of those
-// that descend. Keeping only the exit faces and the shift between iterations (the distances, last
-// cell and edge recomputed per step): 39 instead of 46 registers for primary rays, 2% faster with
-// shadows, but primary rays 1-8% slower on an H100 and an H200 (720x416 0.158 against 0.146 ms).
+// Tried and not kept: descending up to three levels in one iteration, the words of all of them read
+// together (fewer iterations, but the lanes of a warp that step pay for the larger descent of those
+// that descend); keeping only the exit faces and the shift between iterations (fewer registers,
+// slower primary rays); the descent reading its voxel in the same iteration; group climbs at level 0
+// only; exit distances as one fma. The figures of all of these are in docs/benchmark-history.md.
 
 #include "occupancy.glsl"
 
@@ -174,8 +165,8 @@ TraceResult traceWorld(vec3 o, vec3 d, float tStart, float tEnd, bool startInsid
         // in the group the ray descended from, but the word in registers is a finer level's. Both
         // share this one copy of the new cell's faces and distances, so lanes of a warp (or of
         // lavapipe's SIMD vector, which runs every branch) that descend and climb in the same
-        // iteration run it once: H200, primary rays 720x416 0.128 against 0.146 ms, 1920x1088 0.239
-        // against 0.246, 4K the same (0.520-0.522); lavapipe 4.5% fewer instructions per frame.
+        // iteration run it once (faster on GPUs at small sizes, fewer instructions on lavapipe:
+        // docs/benchmark-history.md).
         ivec3 from = cell;
         level += climb;
         shift += 2 * climb;

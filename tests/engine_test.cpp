@@ -1,29 +1,24 @@
-// voxel::Engine, the public API, used as a game would: a world built in code and one loaded from a
-// scene file, entities spawned, moved and destroyed, edits queued with their events, picks, frames
-// rendered and read back, bad input refused without harm. Validation on throughout.
+// voxel::Engine, the public API, used as a game would (through voxel::testing, as a game's own suite
+// would): a world built in code and one loaded from a scene file, entities spawned, moved and
+// destroyed, edits queued with their events, picks, frames rendered and read back, the invariants
+// after edits, bad input refused without harm. Validation on throughout.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "voxel/engine.h"
+#include "voxel/testing.h"
 
 namespace voxel {
 namespace {
 
 namespace fs = std::filesystem;
 
-class EngineTest : public ::testing::Test {
-protected:
-    static Engine& engine()
-    {
-        static Engine shared(EngineDesc{"", true});
-        return shared;
-    }
-    void TearDown() override { EXPECT_EQ(engine().validationMessageCount(), 0u); }
-};
+using EngineTest = voxel::testing::EngineTest;
 
 TEST_F(EngineTest, WorldBuiltInCodeTakesEditsEntitiesAndPicks)
 {
@@ -36,6 +31,7 @@ TEST_F(EngineTest, WorldBuiltInCodeTakesEditsEntitiesAndPicks)
     int token = e.onEditApplied([&](const EditAppliedEvent& event) { events.push_back(event); });
     e.queueEdit({fillBox({0, 0, 0}, {64, 8, 64}, 1)});
     e.step();
+    EXPECT_TRUE(voxel::testing::voxelInvariantsHold(e));
     EXPECT_EQ(e.frame(), 1);
     EXPECT_EQ(e.worldSolidCount(), 64u * 8u * 64u);
     ASSERT_EQ(events.size(), 1u);
@@ -111,13 +107,45 @@ TEST_F(EngineTest, SceneFileRendersAndReadsBack)
     for (float d : depth) hits += std::isfinite(d);
     EXPECT_GT(hits, depth.size() / 4);
     EXPECT_EQ(e.heatImage().size(), colour.size());
+    // The same state renders the same frame; an edit in view changes it.
+    e.render();
+    EXPECT_TRUE(voxel::testing::imagesMatch(e.readColor(), colour, 64, 48));
+    e.queueEdit({fillSphere({24, 20, 24}, 6, 3)});
+    e.step();
+    EXPECT_TRUE(voxel::testing::voxelInvariantsHold(e));
+    e.render();
+    fs::path diff = dir / "diff.png";
+    ::testing::AssertionResult changed = voxel::testing::imagesMatch(e.readColor(), colour, 64, 48, 0, 0, diff);
+    EXPECT_FALSE(changed);
+    EXPECT_NE(std::string(changed.message()).find("pixels differ"), std::string::npos) << changed.message();
+    EXPECT_TRUE(fs::exists(diff));
 
     // A broken scene is refused and leaves the loaded one as it was.
     std::ofstream(dir / "broken.json") << R"({"world": {"size": [0, 8, 8]}})";
     EXPECT_THROW(e.loadScene(dir / "broken.json"), Error);
-    EXPECT_EQ(e.frame(), 2);
+    EXPECT_EQ(e.frame(), 3);
     EXPECT_TRUE(e.findEntity("ball").has_value());
     fs::remove_all(dir);
+}
+
+} // namespace
+} // namespace voxel
+
+namespace voxel {
+namespace {
+
+TEST(EngineTesting, DepthChecksCountEdgesAndWriteADiff)
+{
+    const std::vector<double> expected{1.0, 2.0, std::numeric_limits<double>::infinity(), 4.0};
+    EXPECT_TRUE(testing::depthsMatch({1.0f, 2.0f, std::numeric_limits<float>::infinity(), 4.0f}, expected, 2, 2));
+    const std::vector<float> off{1.0f, 2.5f, 3.0f, 4.0f}; // one distance off, one hit where the other misses
+    EXPECT_FALSE(testing::depthsMatch(off, expected, 2, 2, 1e-3, 1e-4, 1));
+    EXPECT_TRUE(testing::depthsMatch(off, expected, 2, 2, 1e-3, 1e-4, 2));
+    fs::path diff = fs::temp_directory_path() / "voxel-depth-diff.png";
+    ::testing::AssertionResult failed = testing::depthsMatch(off, expected, 2, 2, 1e-3, 1e-4, 0, diff);
+    EXPECT_NE(std::string(failed.message()).find("1 pixels hit on one side only and 1 differ"), std::string::npos) << failed.message();
+    EXPECT_TRUE(fs::exists(diff));
+    fs::remove(diff);
 }
 
 } // namespace

@@ -12,6 +12,9 @@
 #include "edit/picker.h"
 #include "edit/simulation.h"
 #include "gpu/context.h"
+#include "gpu/swapchain.h"
+#include "grid/count_octree.h"
+#include "grid/occupancy_pyramid.h"
 #include "io/scene.h"
 #include "io/scene_entities.h"
 #include "io/scene_world.h"
@@ -72,12 +75,25 @@ struct Engine::Impl {
         gpu::ContextDesc contextDesc;
         contextDesc.device = desc.device;
         contextDesc.validation = desc.validation;
+        for (const std::string& extension : desc.instanceExtensions) contextDesc.instanceExtensions.push_back(extension.c_str());
+        if (desc.presentation) contextDesc.deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
         return contextDesc;
-    }())
+    }()), presentation(desc.presentation)
     {
+    }
+    ~Impl() { dropSurface(); }
+
+    void dropSurface()
+    {
+        swapchain.reset();
+        if (surface != VK_NULL_HANDLE) vkDestroySurfaceKHR(context.instance(), surface, nullptr);
+        surface = VK_NULL_HANDLE;
     }
 
     gpu::Context context;
+    bool presentation = false;
+    VkSurfaceKHR surface = VK_NULL_HANDLE;
+    std::unique_ptr<gpu::Swapchain> swapchain;
     std::unique_ptr<WorldState> world;
     std::map<uint64_t, Entity> entities; // by EntityId.value: spawn order
     uint64_t nextEntity = 1;
@@ -318,6 +334,28 @@ PickHit Engine::pickReference(glm::dvec3 origin, glm::dvec3 direction) const
     return hit;
 }
 
+std::vector<std::string> Engine::checkInvariants() const
+{
+    WorldState& state = impl_->state();
+    GpuWorld& world = state.simulation->world();
+    std::vector<std::string> violations;
+    VoxelVolume voxels = world.downloadVolume();
+    if (world.doubleBuffered()) {
+        // The next volume is the current one after a swap; both hold the same voxels between frames.
+        world.swap();
+        VoxelVolume next = world.downloadVolume();
+        world.swap();
+        if (next.data() != voxels.data()) violations.push_back("world: the old and new volumes differ");
+    }
+    CountOctree recount(world.size(), world.layout().leafSize());
+    recount.build(voxels);
+    if (int64_t node = firstCountMismatch(world.downloadCounts(), recount.counts()); node >= 0)
+        violations.push_back(concat("world: count octree node ", node, " differs from a recount"));
+    impl_->context.submitAndWait([&](VkCommandBuffer cmd) { world.recordOccupancyUpdate(cmd); });
+    if (world.downloadOccupancy() != buildOccupancyPyramid(voxels)) violations.push_back("world: occupancy pyramid differs from a rebuild");
+    return violations;
+}
+
 void Engine::setCamera(const Camera& camera) { impl_->camera = camera; }
 const Camera& Engine::camera() const { return impl_->camera; }
 void Engine::setRenderSettings(const RenderSettings& settings)
@@ -350,6 +388,39 @@ std::vector<uint32_t> Engine::readHeat() const
     return impl_->renderer->readHeat();
 }
 std::vector<uint8_t> Engine::heatImage() const { return heatmapImage(readHeat()); }
+
+VkInstance Engine::instance() const { return impl_->context.instance(); }
+
+void Engine::setSurface(VkSurfaceKHR surface, bool vsync)
+{
+    require(surface == VK_NULL_HANDLE || impl_->presentation, "setSurface: the engine was made without EngineDesc::presentation");
+    impl_->dropSurface();
+    if (surface == VK_NULL_HANDLE) return;
+    impl_->surface = surface;
+    impl_->swapchain = std::make_unique<gpu::Swapchain>(impl_->context, surface, vsync);
+}
+
+void Engine::setVsync(bool vsync)
+{
+    if (impl_->swapchain) impl_->swapchain->setVsync(vsync);
+}
+
+bool Engine::present()
+{
+    require(impl_->swapchain != nullptr, "present: no surface (setSurface)");
+    require(impl_->renderer != nullptr, "present: nothing rendered yet");
+    Renderer& renderer = *impl_->renderer;
+    return impl_->swapchain->present(renderer.colorImage(), VkExtent2D{uint32_t(renderer.width()), uint32_t(renderer.height())});
+}
+
+glm::ivec2 Engine::surfaceSize() const
+{
+    if (impl_->surface == VK_NULL_HANDLE) return {0, 0};
+    VkSurfaceCapabilitiesKHR caps{};
+    gpu::check(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(impl_->context.physicalDevice(), impl_->surface, &caps), "vkGetPhysicalDeviceSurfaceCapabilitiesKHR");
+    if (caps.currentExtent.width == std::numeric_limits<uint32_t>::max()) return {int(caps.minImageExtent.width), int(caps.minImageExtent.height)};
+    return {int(caps.currentExtent.width), int(caps.currentExtent.height)};
+}
 
 int Engine::onEditApplied(EditAppliedHandler handler)
 {

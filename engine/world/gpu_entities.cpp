@@ -300,8 +300,8 @@ private:
 
 } // namespace
 
-// A 32^3 sphere or box in leaves of 8 has no empty leaf and starts at its voxels (H100, 1,000 of them
-// at 4K with shadows and a reflection: 2.56 against 2.69 ms from the root); a 64^3 sphere's corner
+// A 32^3 sphere or box in leaves of 8 has no empty leaf and starts at its voxels (faster than
+// starting from the root: docs/benchmark-history.md, the entity suite); a 64^3 sphere's corner
 // leaves are empty, so it starts at its leaves.
 int entityStartLevel(const CountOctree& octree)
 {

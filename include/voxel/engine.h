@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <vulkan/vulkan.h>
+
 #include "voxel/error.h"
 #include "voxel/types.h"
 
@@ -32,6 +34,11 @@ Version engineVersion();
 struct EngineDesc {
     std::string device;      // a Vulkan device name substring or index; empty: the first discrete GPU, else the first device
     bool validation = false; // the Khronos validation layer (its messages are counted: validationMessageCount)
+    // For a window: the instance extensions its surface needs (glfwGetRequiredInstanceExtensions)
+    // and presentation on (the swapchain extension); then make the surface with instance() and
+    // hand it to setSurface().
+    std::vector<std::string> instanceExtensions;
+    bool presentation = false;
 };
 
 // An entity of the engine: valid from spawn() until destroy(); the value is never reused for
@@ -150,6 +157,12 @@ public:
     PickHit pick(glm::vec3 origin, glm::vec3 direction, float maxDistance = 0.0f) const;
     PickHit pickReference(glm::dvec3 origin, glm::dvec3 direction) const;
 
+    // Checks what must hold after any sequence of edits and moves, by recounting from the voxels
+    // (slow: it downloads the world): the world's old and new volumes agree, every count-octree
+    // node equals a recount and the occupancy pyramid equals a rebuild. Returns one line per
+    // violation; empty when all hold.
+    std::vector<std::string> checkInvariants() const;
+
     // ---- rendering ----
     void setCamera(const Camera& camera);
     const Camera& camera() const;
@@ -161,6 +174,21 @@ public:
     std::vector<float> readDepth() const;   // ray distance to the first solid voxel per pixel, +inf on a miss
     std::vector<uint32_t> readHeat() const; // traversal iterations per pixel
     std::vector<uint8_t> heatImage() const; // readHeat() as RGBA8 through the thesis's ramp
+
+    // ---- a window ----
+    // The Vulkan instance, to make a window surface with (glfwCreateWindowSurface).
+    VkInstance instance() const;
+    // Shows frames on `surface` from now on; the engine owns it from here (it is destroyed with the
+    // engine or the next setSurface). Needs EngineDesc::presentation. VK_NULL_HANDLE: headless again.
+    void setSurface(VkSurfaceKHR surface, bool vsync = true);
+    void setVsync(bool vsync);
+    // Shows the last rendered frame on the surface, scaled to its size, and waits until it is shown.
+    // False when nothing was shown (a minimised window, or a swapchain just gone out of date: the
+    // next call makes a new one). A window's new size is followed by itself.
+    bool present();
+    // The surface's size in pixels ({0, 0} while minimised or without a surface): set the render
+    // size from it, times a render scale.
+    glm::ivec2 surfaceSize() const;
 
     // ---- events ----
     using EditAppliedHandler = std::function<void(const EditAppliedEvent&)>;
