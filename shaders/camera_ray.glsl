@@ -14,8 +14,5 @@ vec3 pixelDirection(ivec2 pixel)
 // Log2 of the width and height of the surface splat's tiles at `level` (voxel_types.h).
 ivec2 splatTileShift(int level) { return ivec2(SPLAT_TILE_SHIFT_X, SPLAT_TILE_SHIFT_Y) + SPLAT_LEVEL_SHIFT * level; }
 
-// Where the surface splat's bins begin in its tile starts, in 64-bit slots (voxel_types.h).
-uint splatBinsFirst() { return uint(SPLAT_BINS_FIRST(params.splat.y)) >> 1; }
-
 // The image's raycast tiles (workgroups) per row and column; the tile queue's layout depends on them.
 ivec2 raycastTiles() { return (params.image.xy + ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y) - 1) / ivec2(RAYCAST_GROUP_X, RAYCAST_GROUP_Y); }

@@ -6,82 +6,74 @@
 #extension GL_EXT_samplerless_texture_functions : require
 #extension GL_EXT_control_flow_attributes : require
 #include "voxel_types.h"
+#include "raycast_bindings.h"
 
 layout(local_size_x = RAYCAST_GROUP_X, local_size_y = RAYCAST_GROUP_Y) in;
 
 // Pipeline variants: the frame's flags, bounce count and whether entities exist are compile-time
 // constants of the pipeline, so a primary-only frame carries no shadow, mirror or BVH code (fewer
-// registers, more warps in flight). The renderer builds each variant on first use.
+// registers, more warps in flight). The renderer builds each variant on first use; the constants
+// from 3 on are its RenderPolicy's (renderer.h says why each device takes which).
 layout(constant_id = 0) const int kFlags = RENDER_FLAG_OCTREE | RENDER_FLAG_SHADOWS;
 layout(constant_id = 1) const int kBounces = 1;
 layout(constant_id = 2) const int kHasEntities = 1;
-// Per-device choices (the renderer picks them by device type). GPUs: the level table in shared
-// memory and voxel reads through the texture path. lavapipe runs a workgroup barrier as a switch
-// between coroutines, which costs more than the divergent uniform reads it saves, and its storage-
-// image loads are cheaper than its texel fetches.
+// Where the level table lives (shared memory, else the uniform block) and how voxels are read (as a
+// storage image, else through the texture path).
 layout(constant_id = 3) const int kSharedLevelTable = 1;
 layout(constant_id = 4) const int kStorageVoxelReads = 0;
-// GPUs: the world walk's predicated form (see world_traversal.glsl); lavapipe: the indexed one.
+// The world walk's predicated form, else the indexed one (world_traversal.glsl).
 layout(constant_id = 5) const int kPredicatedWorldWalk = 1;
 // Frames with entities and mirror bounces trace every ray (primary, shadow, mirror) through one call
 // of traceScene: the BVH walk and the entity DDA are inlined once instead of four times, and lanes of a
 // warp that are at different rays of their pixel run that one copy together instead of each copy in
-// turn. Measured on an H100 at 4K for 10 / 100 / 1,000 / 10,000 entities: 2.41 / 3.16 / 4.91 / 8.66 ms
-// against 2.29 / 3.41 / 6.21 / 8.32 unrolled (128 against 96 registers). Without entities (72 against
-// 64 registers, 1.85 against 1.74 ms) and with shadows alone (2.06 against 1.73 ms for 10 entities)
-// the unrolled loop wins, as it did last session for the world alone.
+// turn. It takes more registers, so without entities and with shadows alone the unrolled loop wins
+// (docs/benchmark-history.md).
 layout(constant_id = 6) const int kSingleTraceSite = 0;
 // Primary rays with a tile list trace its entities before the world (entity_traversal.glsl).
 layout(constant_id = 7) const int kEntitiesFirst = 0;
-// Deferred mirror rays (GPUs, frames with bounces): the main pass (kDeferMirrors) traces primary and
+// Deferred mirror rays (frames with bounces): the main pass (kDeferMirrors) traces primary and
 // shadow rays only, with the registers of a frame without mirrors, and leaves each pixel whose hit
 // reflects a MirrorRecord; then the mirror pass (kMirrorPass), over the same pixels, rebuilds that
 // hit's light from the record and traces the bounces. The image is the same as in one pass.
 layout(constant_id = 8) const int kDeferMirrors = 0;
 layout(constant_id = 9) const int kMirrorPass = 0;
-// The predicated world walk's lazy climbs (world_traversal.glsl): GPUs, large images.
+// The predicated world walk's lazy climbs (world_traversal.glsl).
 layout(constant_id = 10) const int kLazyClimbs = 0;
 // lavapipe runs eight invocations of consecutive index as one SIMD vector; in rows of the tile those
 // are 8x1 pixels, and a vector lasts as long as its longest walk. 2x4 blocks keep a vector's rays
-// closer together (thesis scene 128^3, 640x360: 10.3 against 11.1 iterations per vector and pixel).
-// A GPU's 32-lane warp covers the same 8x4 pixels either way.
+// closer together, so the vector's walks are more alike. A GPU's 32-lane warp covers the same 8x4
+// pixels either way.
 layout(constant_id = 11) const int kLaneBlocks = 0;
 // Frames with a tile queue (voxel_types.h; lavapipe, which runs every branch of a shader under lane
 // masks, so a tile of sky costs it the whole shader): 1, this pass traces the queue's trace tiles;
 // 2, it is the sky pass over the queue's sky tiles, which writes what a miss writes and nothing else.
-// Without a queue (0; GPUs) the tiles the beam pass proved empty exit the same way (H100, 4K primary
-// rays 0.520-0.521 against 0.526-0.527 ms, with shadows 0.803-0.804 against 0.810-0.812).
+// Without a queue (0; GPUs) the workgroups of the tiles the beam pass proved empty exit early the same
+// way (measured faster than tracing them: docs/benchmark-history.md).
 layout(constant_id = 12) const int kTileQueue = 0;
-// The surface splat's bound: 0, per tile from its tile pyramid (surface_splat.comp); 1, per pixel
-// from the surface raster's depth (surface_raster.vert); 2, the pyramid's and each ray's entry into
-// its tile's bin (voxel_types.h). A constant, so a variant without bins carries none of their code.
-layout(constant_id = 13) const int kSplatForm = 0;
 #if RAYCAST_GROUP_X % 2 != 0 || RAYCAST_GROUP_Y % 4 != 0
 #error "kLaneBlocks tiles the workgroup with 2x4 blocks"
 #endif
 
-layout(set = 0, binding = 0) uniform utexture3D worldVolume;
-layout(set = 0, binding = 13, r8ui) uniform readonly uimage3D worldStorage; // the same image
-layout(std430, set = 0, binding = 14) readonly buffer TileEntities { int tileEntities[]; };
-layout(std430, set = 0, binding = 1) readonly buffer OctreeCounts { uint octreeCounts[]; };
-layout(std140, set = 0, binding = 2) uniform Params { RenderParams params; };
-layout(std430, set = 0, binding = 3) readonly buffer PaletteBuffer { vec4 palette[256]; }; // rgb, reflectivity
-layout(set = 0, binding = 4, rgba8) uniform writeonly image2D colorImage;
-layout(std430, set = 0, binding = 5) buffer DepthBuffer { float depth[]; };
-layout(std430, set = 0, binding = 6) buffer HeatBuffer { uint heat[]; };
-layout(std430, set = 0, binding = 7) readonly buffer EntityRecords { EntityRecord entities[]; };
-layout(std430, set = 0, binding = 8) readonly buffer BvhNodes { BvhNode bvhNodes[]; };
-layout(std430, set = 0, binding = 9) readonly buffer BvhEntities { int bvhEntities[]; };
-layout(std430, set = 0, binding = 10) readonly buffer EntityVoxels { uint entityVoxels[]; };
-layout(std430, set = 0, binding = 11) readonly buffer EntityCounts { uint entityCounts[]; };
-layout(std430, set = 0, binding = 12) readonly buffer Beams { BeamStart beams[]; };
-layout(std430, set = 0, binding = 15) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
-layout(std430, set = 0, binding = 16) readonly buffer SunHeights { uint sunHeights[]; };
-layout(std430, set = 0, binding = 17) buffer MirrorRecords { uvec4 mirrorRecords[]; }; // per pixel, voxel_types.h
-layout(std430, set = 0, binding = 18) readonly buffer TileQueue { uint tileQueue[]; };
-layout(std430, set = 0, binding = 19) readonly buffer TileStarts { uint tileStarts[]; }; // surface splat (voxel_types.h)
-layout(set = 0, binding = 20) uniform texture2D splatDepth; // surface raster: SPLAT_NEAR_DEPTH / z, 0 where nothing was drawn
-layout(std430, set = 0, binding = 21) readonly buffer SplatWords { uint splatWords[]; }; // surface splat (voxel_types.h)
+layout(set = 0, binding = RAYCAST_BINDING_VOLUME) uniform utexture3D worldVolume;
+layout(set = 0, binding = RAYCAST_BINDING_VOLUME_STORAGE, r8ui) uniform readonly uimage3D worldStorage; // the same image
+layout(std430, set = 0, binding = RAYCAST_BINDING_TILE_ENTITIES) readonly buffer TileEntities { int tileEntities[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_OCTREE_COUNTS) readonly buffer OctreeCounts { uint octreeCounts[]; };
+layout(std140, set = 0, binding = RAYCAST_BINDING_PARAMS) uniform Params { RenderParams params; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_PALETTE) readonly buffer PaletteBuffer { vec4 palette[256]; }; // rgb, reflectivity
+layout(set = 0, binding = RAYCAST_BINDING_COLOR, rgba8) uniform writeonly image2D colorImage;
+layout(std430, set = 0, binding = RAYCAST_BINDING_DEPTH) buffer DepthBuffer { float depth[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_HEAT) buffer HeatBuffer { uint heat[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_ENTITY_RECORDS) readonly buffer EntityRecords { EntityRecord entities[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_BVH_NODES) readonly buffer BvhNodes { BvhNode bvhNodes[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_BVH_ENTITIES) readonly buffer BvhEntities { int bvhEntities[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_ENTITY_VOXELS) readonly buffer EntityVoxels { uint entityVoxels[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_ENTITY_COUNTS) readonly buffer EntityCounts { uint entityCounts[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_BEAMS) readonly buffer Beams { BeamStart beams[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_OCCUPANCY) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_SUN_HEIGHTS) readonly buffer SunHeights { uint sunHeights[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_MIRROR_RECORDS) buffer MirrorRecords { uvec4 mirrorRecords[]; }; // per pixel, voxel_types.h
+layout(std430, set = 0, binding = RAYCAST_BINDING_TILE_QUEUE) readonly buffer TileQueue { uint tileQueue[]; };
+layout(std430, set = 0, binding = RAYCAST_BINDING_TILE_STARTS) readonly buffer TileStarts { uint tileStarts[]; }; // surface splat (voxel_types.h)
 
 #define OCTREE params.octree
 #define OCCUPANCY params.occupancy
@@ -99,18 +91,11 @@ shared ivec4 levelTable[OCCUPANCY_MAX_LEVELS];
 #include "world_traversal.glsl"
 #include "camera_ray.glsl"
 #include "entity_traversal.glsl"
-#include "splat_boxes.glsl"
 
-// The surface splat's bound for the pixel's ray d: from the raster's depth, the distance along d to
-// the depth z it holds; else the smallest start of its tiles at every level and the ray's entry into
-// each surface box its level-0 tile's bin holds (voxel_types.h).
-float splatStart(ivec2 pixel, vec3 d)
+// The surface splat's bound for the pixel's ray: the smallest start of its tiles at the levels the
+// splat wrote (voxel_types.h); most frames write few of the pyramid's levels, so the rest go unread.
+float splatStart(ivec2 pixel)
 {
-    if (kSplatForm == 1) {
-        float drawn = texelFetch(splatDepth, pixel, 0).r;
-        return drawn > 0.0 ? (SPLAT_NEAR_DEPTH / drawn) / dot(d, params.cameraForward.xyz) : 1.0 / 0.0;
-    }
-    // Only the levels the splat wrote (H100, 4K: 0.011 ms less than reading all eleven).
     uint bound = floatBitsToUint(1.0 / 0.0);
     for (uint levels = tileStarts[params.splat.y + 1]; levels != 0u; levels &= levels - 1u) {
         int level = findLSB(levels);
@@ -118,42 +103,7 @@ float splatStart(ivec2 pixel, vec3 d)
         ivec2 tile = pixel >> splatTileShift(level);
         bound = min(bound, tileStarts[L.z + tile.y * L.x + tile.x]);
     }
-    float start = uintBitsToFloat(bound);
-    uint capacity = uint(params.splat.w);
-    if (kSplatForm != 2 || capacity == 0u) return start;
-    // The bin is the warp's tile, so its loads are the same for every lane. Its slots hold the
-    // nearest boxes first (64 bits each, the reference low): a box no nearer than the bound cannot
-    // lower it (its entry is no nearer than its distance), nor can any after it. Four slots at a
-    // time, their loads issued together: one slot after another, each slot's key, then its word and
-    // box, were two round trips to memory per slot before the walk could start.
-    ivec4 L = params.splatLevels[0];
-    ivec2 tile = pixel >> splatTileShift(0);
-    uint slots = 2u * (splatBinsFirst() + uint(tile.y * L.x + tile.x) * capacity);
-    vec3 o = params.cameraPosition.xyz, invD = safeInverse(d);
-    for (uint first = 0u; first < capacity; first += 4u) {
-        uvec2 keys[4];
-        [[unroll]] for (uint k = 0u; k < 4u; ++k)
-            keys[k] = first + k < capacity ? uvec2(tileStarts[slots + 2u * (first + k)], tileStarts[slots + 2u * (first + k) + 1u]) : uvec2(~0u);
-        bool near[4];
-        uint words[4], boxes[4];
-        [[unroll]] for (uint k = 0u; k < 4u; ++k) {
-            near[k] = keys[k].y != ~0u && uintBitsToFloat(keys[k].y) < start;
-            words[k] = near[k] ? splatWords[SPLAT_WORDS_FIRST + (keys[k].x >> 6)] : 0u;
-            boxes[k] = near[k] ? splatBox(keys[k].x >> 6, keys[k].x & 63u, true) : 0u;
-        }
-        [[unroll]] for (uint k = 0u; k < 4u; ++k) {
-            if (!near[k]) continue;
-            uint word = words[k], cellIndex = keys[k].x & 63u;
-            ivec3 cell = ivec3(word & 1023u, (word >> 10) & 1023u, word >> 20) * 4 + ivec3(cellIndex & 3u, (cellIndex >> 2) & 3u, cellIndex >> 4);
-            ivec3 boxLo, boxHi;
-            unpackSplatBox(boxes[k], boxLo, boxHi);
-            // Grown as the splat grows its boxes: more than the walk's rounding.
-            float entry = boxEntry(o, invD, vec3(cell * 4 + boxLo) - SPLAT_MARGIN, vec3(cell * 4 + boxHi + 1) + SPLAT_MARGIN);
-            if (entry < kHuge) start = min(start, entry);
-        }
-        if (!near[3]) break;
-    }
-    return start;
+    return uintBitsToFloat(bound);
 }
 
 // The colour image's encoding of a pixel's light (gamma 2.2): every pixel, traced or filled as sky,
@@ -213,9 +163,8 @@ void main()
     // Octree mode takes the workgroups from the image's bottom row up: a GPU starts workgroups in the
     // order of their index, the ground (the long walks) usually fills the bottom of a picture and the
     // sky (no walk at all) the top, so the long ones start first and short ones fill the end of the
-    // frame. Plain mode walks longest through the sky and keeps the top-down order. (H100, thesis
-    // scene: 4K primary rays 0.619 against 0.681 ms, 720x416 0.146 against 0.163; plain 720x416
-    // 0.97 against 0.81.) The image is the same either way.
+    // frame. Plain mode walks longest through the sky and keeps the top-down order (both measured:
+    // docs/benchmark-history.md). The image is the same either way.
     bool bottomUp = (kFlags & RENDER_FLAG_OCTREE) != 0;
     uvec2 group = uvec2(gl_WorkGroupID.x, bottomUp ? gl_NumWorkGroups.y - 1u - gl_WorkGroupID.y : gl_WorkGroupID.y);
     if (kTileQueue != 0) {
@@ -275,7 +224,7 @@ void main()
         // is next to a surface cell. An infinite bound leaves the world out of the ray altogether.
         // Occupied cells next to the camera are left out of the bound (surface_splat.comp): then the
         // ray walks from the camera until it is past them all and jumps to the bound from there.
-        float bound = splatStart(pixel, d);
+        float bound = splatStart(pixel);
         float start = bound * (1.0 - 1e-5) - 0.01;
         float nearEnd = uintBitsToFloat(tileStarts[params.splat.y]);
         if (nearEnd > 0.0) {

@@ -12,31 +12,21 @@
 // camera (atomicMin) into every tile of the tile pyramid (voxel_types.h) that its projection may
 // cover, at the finest level where that is at most SPLAT_LEVEL_SPAN tiles a side. No ray of a tile
 // meets a solid voxel past the near end and nearer than the smallest value its tiles at all levels
-// hold; +inf: it meets none there. With bins (opt-in, Renderer::setSplatBins) a box goes into each
-// level-0 tile's bin instead, which keeps the tile's nearest boxes (voxel_types.h); only those past
-// its capacity write the tile, and the raycast bounds each ray by its exact entry into the boxes of
-// its bin besides. (Session 18, thesis camera at 4K, the GPUs' walk: 2.97 iterations per pixel with
-// 8 boxes a bin, 3.12 with 4, 4.93 with none; the first boxes to come instead of the nearest: 3.58
-// with 8. But an H200's frame: 0.571 ms with 8, 0.468 with 4, 0.423 with none; the bins' insertions
-// made this pass 0.21 ms against 0.04. Session 19's batched insertions still lose: H100, 4K, 0.474
-// ms with 2 boxes against 0.446 with none.)
-// (Writing the near cells' distances into every tile instead, as this pass first did, gave nothing
-// for a camera a few voxels above the ground: its cell's box holds the camera. With the near end,
-// lavapipe's count for ground cameras on a terrain: 12-18% fewer iterations; the bench's camera 1.5
-// voxels above the thesis scene's valley floor, an H100 at 4K: 0.92 against 1.33 ms. Surface boxes
-// instead of whole cells, with the GPU's walk: 4.93 against 6.00 iterations per pixel, thesis camera
-// at 4K.)
+// hold; +inf: it meets none there.
+// (The near end exists for cameras a few voxels above the ground, whose own cell's box holds the
+// camera: writing the near cells' distances into every tile, as this pass first did, bounded nothing
+// there. Surface boxes instead of whole cells took the rays' starts closer to their hits. The
+// measurements are in docs/benchmark-history.md.)
 //
 // Why it is conservative: the box is the surface box grown by kMargin, more than the walk's rounding,
 // so a box the walk enters where the exact ray only grazes it still counts. The pixel centre of a ray
 // that meets the box lies in the convex hull of the box's projection, so in its bounding rectangle,
 // moved out here by kRectangleSlack for the projection's rounding. (The hull's own edges, kept per
-// cell in shared memory, cut the iterations further, 4.22 per pixel against 4.62 at 4K, but cost
-// more than they saved: H200, 4K, the pass 0.082 against 0.058 ms and the frame 0.419 against 0.416
-// in builds that differ only in them; see docs/benchmarks.md, session 19.) Boxes crossing the plane
-// z = kNear in front of the camera are clipped there: a pixel ray's point at depth z < kNear lies
-// within kNear times the corner rays' slope of the camera (nearDistance), so a surface cell's box,
-// farther than that, has no such point on any pixel ray.
+// cell in shared memory, cut the iterations further but cost the pass more than they saved the
+// raycast: docs/benchmark-history.md.) Boxes crossing the plane z = kNear in front of the camera are
+// clipped there: a pixel ray's point at depth z < kNear lies within kNear times the corner rays'
+// slope of the camera (nearDistance), so a surface cell's box, farther than that, has no such point
+// on any pixel ray.
 //
 // One workgroup per level-0 word (a group of 4x4x4 cells), one invocation per cell, in three forms
 // (kMode): listing the words that hold a surface voxel with their cells' surface boxes (after the
@@ -46,9 +36,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
-#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
-#extension GL_EXT_shader_atomic_int64 : require
-#extension GL_EXT_control_flow_attributes : require
 #include "voxel_types.h"
 
 layout(local_size_x = 64) in;
@@ -58,7 +45,6 @@ layout(constant_id = 0) const int kMode = 0; // 0: list the words, 1: splat the 
 layout(std140, set = 0, binding = 0) uniform Params { RenderParams params; };
 layout(std430, set = 0, binding = 1) readonly buffer OccupancyWords { uvec2 occupancyWords[]; };
 layout(std430, set = 0, binding = 2) buffer TileStarts { uint tileStarts[]; };
-layout(std430, set = 0, binding = 2) buffer TileBins { uint64_t tileBins[]; }; // the same buffer, for the bins
 layout(std430, set = 0, binding = 3) buffer SplatWords { uint splatWords[]; }; // voxel_types.h
 layout(set = 0, binding = 4) uniform utexture3D worldVolume; // kMode 0
 layout(std430, set = 0, binding = 5) readonly buffer OctreeCounts { uint octreeCounts[]; }; // kMode 0: the world's count octree
@@ -66,10 +52,47 @@ layout(push_constant) uniform NearWords { ivec4 nearWordsFirst; }; // kMode 2: t
 
 #include "camera_ray.glsl"
 #include "occupancy.glsl"
-#include "splat_boxes.glsl"
 
 const float kMargin = SPLAT_MARGIN;
 const float kNear = SPLAT_NEAR_DEPTH;
+
+// The surface box of cell `cell` (0..63) of the listed word in list slot `slot`, packed as in
+// voxel_types.h: stored for the first splat.z words; past them the cell whole where `occupied` says
+// it holds a solid voxel.
+uint splatBox(uint slot, uint cell, bool occupied)
+{
+    if (slot >= uint(params.splat.z)) return occupied ? SPLAT_BOX_PRESENT | (63u << 6) : 0u;
+    ivec4 L = params.occupancy.levels[0];
+    uint boxesFirst = uint(SPLAT_WORDS_FIRST + L.x * L.y * L.z);
+    return (splatWords[boxesFirst + slot * 32u + (cell >> 1)] >> (16u * (cell & 1u))) & 0xffffu;
+}
+
+// The corners of a packed box within its cell, in voxels: [lo, hi + 1) of the cell's 0..4.
+void unpackSplatBox(uint box, out ivec3 lo, out ivec3 hi)
+{
+    lo = ivec3(box & 3u, (box >> 2) & 3u, (box >> 4) & 3u);
+    hi = ivec3((box >> 6) & 3u, (box >> 8) & 3u, (box >> 10) & 3u);
+}
+
+// Whether an occupied cell is near the camera: its box (clipped to the volume), grown by kMargin and
+// a quarter pixel at its farthest point, comes within the clip distance of the camera (the distance
+// of the corners of the plane kNear in front of it), widened a little relatively and absolutely; and
+// that grown box. More growth only makes more cells near, which moves the near end out and stays
+// exact. The quarter pixel came from a per-pixel form of the splat, removed since (docs/
+// architecture.md, "Per-pixel bounds"), and stays so that the splat's frames are the ones measured.
+bool nearCell(ivec3 cell, out vec3 nearLo, out vec3 nearHi)
+{
+    vec3 o = params.cameraPosition.xyz, right = params.cameraRight.xyz, up = params.cameraUp.xyz;
+    vec3 cellLo = vec3(cell * 4), cellHi = vec3(min(cell * 4 + 4, params.octree.volume.xyz));
+    float far = length(max(abs(cellLo - o), abs(cellHi - o)));
+    float pixel = 2.0 * max(length(right) / float(params.image.x), length(up) / float(params.image.y));
+    float grow = kMargin + 0.25 * pixel * far;
+    nearLo = cellLo - grow;
+    nearHi = cellHi + grow;
+    const float kSlack = 2e-4;
+    float nearDistance = kNear * sqrt(1.0 + dot(right, right) + dot(up, up));
+    return length(max(max(cellLo - grow - o, o - cellHi - grow), vec3(0.0))) < nearDistance * (1.0 + kSlack) + kSlack;
+}
 
 // The group's word, then its face neighbours' (-x, +x, -y, +y, -z, +z; 0 outside the volume).
 shared uvec2 words[7];
@@ -78,8 +101,8 @@ shared uvec2 words[7];
 // the list put the word.
 //
 // Each form sizes only its own shared arrays (the others get one element), since a driver allocates
-// every array a shader declares: 4.6 KB more of them for kMode 1 took the list pass from 0.88 to
-// 1.55 ms (H100, 512^3).
+// every array a shader declares, and 4.6 KB more of them for kMode 1 made the list pass much slower
+// (docs/benchmark-history.md).
 const int kListCells = kMode == 0 ? 64 : 1;  // kMode 0's arrays
 const int kSplatCells = kMode == 1 ? 64 : 1; // kMode 1's arrays
 const int kSpan = 18;
@@ -158,8 +181,8 @@ void include(vec2 uv, inout vec2 lo, inout vec2 hi)
 
 // kMode 1: the tiles each cell of the group writes, a rectangle [rect.xy, rect.zw] of its level's
 // tiles, and the running sum of their counts over the cells (inclusive), so that the group spreads
-// the writes over all its invocations (a near box spans many tiles, most cells of a word none; an
-// H200's 4K pass: 0.040 against 0.050 ms with each cell writing its own).
+// the writes over all its invocations: a near box spans many tiles, most cells of a word none
+// (measured faster than each cell writing its own: docs/benchmark-history.md).
 const float kRectangleSlack = 0.1; // pixels a cell's rectangle reaches past its box's projection: far above the rounding (~1e-3)
 shared ivec4 cellRect[kSplatCells];
 shared int cellLevel[kSplatCells];
@@ -179,13 +202,8 @@ bool cellTiles(ivec3 cell, uint index, out int level, out ivec4 rect, out float 
     vec3 forward = params.cameraForward.xyz, right = params.cameraRight.xyz, up = params.cameraUp.xyz;
     // Occupied cells this near the camera, with a surface voxel or not, write no bound: the ray walks
     // from the camera past the farthest point of their boxes (the near end), then jumps to its bound.
-    // The test takes a little more slack than surface_raster.vert's, so that every cell the raster
-    // leaves out is near here.
-    vec3 cellLo, cellHi;
-    splatCellBox(cell, cellLo, cellHi);
-    float grow = splatGrowth(cellLo, cellHi);
-    if (splatNearCell(cellLo, cellHi, grow, 2e-4)) {
-        vec3 nearLo = cellLo - grow, nearHi = cellHi + grow;
+    vec3 nearLo, nearHi;
+    if (nearCell(cell, nearLo, nearHi)) {
         atomicMax(tileStarts[params.splat.y], floatBitsToUint(length(max(o - nearLo, nearHi - o))));
         return false;
     }
@@ -222,10 +240,9 @@ bool cellTiles(ivec3 cell, uint index, out int level, out ivec4 rect, out float 
         }
     if (uvLo.x > uvHi.x) return false; // all behind the clip plane
 
-    // The pixel centres in the rectangle, its edges moved out by kRectangleSlack. (Session 18 took
-    // the pixels around it besides, a pixel more each side: with 8x4-pixel tiles many more tiles,
-    // none of whose rays meet the box. Thesis camera at 4K, the GPUs' walk: 4.62 iterations per
-    // pixel against 4.93; H100, 0.397 against 0.424 ms.)
+    // The pixel centres in the rectangle, its edges moved out by kRectangleSlack. (Taking the pixels
+    // around it besides, a pixel more each side, let in many 8x4-pixel tiles none of whose rays meet
+    // the box, and the rays walked more: docs/benchmark-history.md.)
     vec2 limit = vec2(image) + 2.0;
     vec2 xRange = clamp((vec2(uvLo.x, uvHi.x) + 1.0) * 0.5 * float(image.x) - 0.5, vec2(-2.0), vec2(limit.x));
     vec2 yRange = clamp((1.0 - vec2(uvHi.y, uvLo.y)) * 0.5 * float(image.y) - 0.5, vec2(-2.0), vec2(limit.y));
@@ -301,7 +318,6 @@ void main()
             uint found = 0u;
             for (int k = 0; k < 64; ++k) found |= boxes[k];
             slot = found != 0u ? atomicAdd(splatWords[0], 1u) : ~0u;
-            if (found != 0u) atomicAdd(splatWords[5], 1u); // the raster's instance count
             if (found != 0u) splatWords[SPLAT_WORDS_FIRST + slot] = uint(group.x) | uint(group.y) << 10 | uint(group.z) << 20;
         }
         barrier();
@@ -333,65 +349,19 @@ void main()
         barrier();
     }
     // Item k of the group's writes belongs to the first cell whose running sum passes k; it writes
-    // the cell's box's distance into one tile. At level 0 with bins (voxel_types.h) the box (its
-    // list slot and cell) goes into the tile's bin instead, where the raycast takes each ray's exact
-    // entry into it: an insertion through the bin's slots, nearest first, each slot keeping the
-    // smaller of what it holds and what comes and the larger going on, so that the slots end up
-    // holding the bin's nearest boxes in order whatever order the boxes come in; what passes the
-    // last slot writes its distance into the tile. An invocation takes its items kBatch at a time
-    // and runs their insertions side by side, slot by slot, so that the round trips of their atomics
-    // overlap. (Where each tile's cone of rays could first meet the box, coneEntry per tile, saved
-    // 5-7% of the primary rays' iterations at the thesis camera and 1% at ground cameras, but made
-    // the pass twice as long: an H200's frame took 3.6-4.5% longer at 4K, 6.6% at 1920x1088.)
-    const uint kBatch = 4u;
+    // the cell's box's distance into one tile. (Where each tile's cone of rays could first meet the
+    // box, coneEntry per tile, saved a few percent of the iterations but made the pass twice as long:
+    // docs/benchmark-history.md.)
     uint total = tilesThrough[kSplatCells - 1];
-    uint capacity = uint(params.splat.w);
-    for (uint base = index; base < total; base += 64u * kBatch) {
-        uint tileIndex[kBatch], binFirst[kBatch], slots[kBatch];
-        uint64_t key[kBatch];
-        bool writesTile[kBatch];
-        [[unroll]] for (uint j = 0u; j < kBatch; ++j) {
-            uint item = base + 64u * j;
-            writesTile[j] = false;
-            slots[j] = 0u;
-            tileIndex[j] = 0u;
-            binFirst[j] = 0u;
-            key[j] = 0ul;
-            if (item >= total) continue;
-            uint owner = 0u;
-            for (uint step = 32u; step > 0u; step >>= 1)
-                if (tilesThrough[owner + step - 1u] <= item) owner += step;
-            uint k = item - (owner > 0u ? tilesThrough[owner - 1u] : 0u);
-            ivec4 r = cellRect[owner];
-            int width = r.z - r.x + 1, level = cellLevel[owner];
-            ivec2 tile = r.xy + ivec2(int(k) % width, int(k) / width);
-            ivec4 L = params.splatLevels[level];
-            uint inLevel = uint(tile.y * L.x + tile.x);
-            writesTile[j] = true;
-            tileIndex[j] = uint(L.z) + inLevel;
-            key[j] = packUint2x32(uvec2(gl_WorkGroupID.x << 6 | owner, floatBitsToUint(cellDistance[owner])));
-            // (A key holds 26 bits of the box's list slot; a word listed later than that writes its
-            // tiles.) The slots are in ascending order at every moment and only ever decrease, so a
-            // key above the last slot's value, however old the read, would pass every slot: it goes
-            // to the tile at once.
-            if (level == 0 && capacity > 0u && gl_WorkGroupID.x < (1u << 26)) {
-                binFirst[j] = splatBinsFirst() + inLevel * capacity;
-                if (key[j] <= tileBins[binFirst[j] + capacity - 1u]) slots[j] = capacity;
-            }
-        }
-        for (uint k = 0u; k < capacity; ++k) {
-            [[unroll]] for (uint j = 0u; j < kBatch; ++j) {
-                if (k >= slots[j]) continue;
-                uint64_t held = atomicMin(tileBins[binFirst[j] + k], key[j]);
-                if (held == ~0ul) {
-                    writesTile[j] = false; // the slot was empty
-                    slots[j] = 0u;
-                } else {
-                    key[j] = max(key[j], held);
-                }
-            }
-        }
-        [[unroll]] for (uint j = 0u; j < kBatch; ++j)
-            if (writesTile[j]) atomicMin(tileStarts[tileIndex[j]], unpackUint2x32(key[j]).y);
+    for (uint item = index; item < total; item += 64u) {
+        uint owner = 0u;
+        for (uint step = 32u; step > 0u; step >>= 1)
+            if (tilesThrough[owner + step - 1u] <= item) owner += step;
+        uint k = item - (owner > 0u ? tilesThrough[owner - 1u] : 0u);
+        ivec4 r = cellRect[owner];
+        int width = r.z - r.x + 1;
+        ivec2 tile = r.xy + ivec2(int(k) % width, int(k) / width);
+        ivec4 L = params.splatLevels[cellLevel[owner]];
+        atomicMin(tileStarts[L.z + tile.y * L.x + tile.x], floatBitsToUint(cellDistance[owner]));
     }
 }

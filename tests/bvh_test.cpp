@@ -458,9 +458,10 @@ TEST_F(GpuTest, ManyEntitiesMatchCpuReference)
 
     const int w = 96, h = 72;
     Renderer renderer(context(), w, h);
-    Renderer ordered[2] = {Renderer(context(), w, h), Renderer(context(), w, h)};
-    ordered[0].setEntitiesFirst(false);
-    ordered[1].setEntitiesFirst(true);
+    RenderPolicy worldFirst = defaultRenderPolicy(context(), w, h), entitiesFirst = worldFirst;
+    worldFirst.entitiesFirst = worldFirst.entitiesFirstAtSingleTraceSite = false;
+    entitiesFirst.entitiesFirst = entitiesFirst.entitiesFirstAtSingleTraceSite = true;
+    Renderer ordered[2] = {Renderer(context(), w, h, worldFirst), Renderer(context(), w, h, entitiesFirst)};
     const glm::vec3 sun = glm::normalize(glm::vec3(0.4f, 1.0f, 0.25f));
     size_t compared = 0, shadowMismatches = 0, shadowed = 0;
     for (int trial = 0; trial < 3; ++trial) {

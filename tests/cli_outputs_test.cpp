@@ -266,7 +266,7 @@ TEST_F(CliOutputs, BenchRefusesListItemsItDoesNotKnow)
         {"--only ecs --start beam", "--start: used by the render and entities suites only"},
         {"--only render --modes shiny", "--modes: 'shiny' is not one of plain"},
         {"--camera sky", "--camera: 'sky' is not thesis, ground"},
-        {"--start both", "--start: 'both' is not splat, splat-raster or beam"},
+        {"--start both", "--start: 'both' is not splat or beam"},
     };
     for (const auto& [args, message] : cases) {
         SCOPED_TRACE(args);

@@ -1,5 +1,6 @@
 // End-to-end `voxel render` through the real binary: outputs, depth against the CPU reference, and
-// bad input (one line on stderr, non-zero exit, nothing written); `voxel bench`'s mode and size picks.
+// bad input (one line on stderr, non-zero exit, nothing written); `voxel bench`'s mode and size picks
+// and its render suite on a scene file.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_test_support.h"
 #include "depth_compare.h"
@@ -161,7 +163,7 @@ TEST_F(CliRender, BenchRunsTheModesAndSizesAskedFor)
     }
     EXPECT_EQ(rendered, (std::vector<std::string>{"plain 64x48", "octree+shadows 64x48", "plain 40x24", "octree+shadows 40x24"})) << table;
     // The start bound by flag: either reports its start pass's time.
-    for (const char* start : {"splat", "splat-raster", "beam", "splat --splat-bins 2"}) {
+    for (const char* start : {"splat", "beam"}) {
         std::string out;
         ToolRun started = runTool(std::string("bench --quick --only render --frames 1 --modes octree --sizes 64x48 --start ") + start, dir, &out);
         ASSERT_EQ(started.status, 0) << started.err;
@@ -173,10 +175,61 @@ TEST_F(CliRender, BenchRunsTheModesAndSizesAskedFor)
     ASSERT_EQ(grounded.status, 0) << grounded.err;
     EXPECT_NE(ground.find("ground camera"), std::string::npos) << ground;
     EXPECT_EQ(table.find("ground camera"), std::string::npos) << table;
-    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48", "--start both", "--splat-bins 17", "--splat-bins -1", "--splat-bins x", "--camera sky", "--camera ground:0", "--camera ground:x"}) {
+    for (const char* bad : {"--modes octree,shiny", "--modes octree --sizes 64", "--sizes 64x48x2", "--sizes 4x48", "--start both", "--camera sky", "--camera ground:0", "--camera ground:x"}) {
         ToolRun rejected = runTool(std::string("bench --quick --only render --frames 1 ") + bad, dir);
         EXPECT_NE(rejected.status, 0) << bad;
         EXPECT_EQ(std::count(rejected.err.begin(), rejected.err.end(), '\n'), 1) << bad << ": " << rejected.err;
+    }
+}
+
+// --scene runs the render suite on a scene file: its world, camera, entities and render size, the
+// same rows as the thesis scene's, named by the file; a scene that cannot be read is one line on
+// stderr and a non-zero exit, before any work.
+TEST_F(CliRender, BenchRunsTheRenderSuiteOnAScene)
+{
+    write("terrain.json", R"({
+      "world": {"size": [48, 32, 40], "generator": "terrain", "seed": 4},
+      "entities": [{"name": "ball", "shape": {"sphere": {"radius": 4}}, "material": 4, "position": [24, 26, 20]}],
+      "camera": {"position": [60, 40, -10], "look_at": [24, 12, 20], "fov_deg": 55},
+      "render": {"width": 40, "height": 24}
+    })");
+    std::string json;
+    ToolRun run = runTool("bench --quick --frames 1 --json --scene " + (dir / "terrain.json").string(), dir, &json);
+    ASSERT_EQ(run.status, 0) << run.err;
+    std::vector<std::string> rendered;
+    const nlohmann::json results = nlohmann::json::parse(json)["results"];
+    for (const nlohmann::json& row : results) {
+        const std::string suite = row["suite"], name = row["name"], detail = row["detail"];
+        EXPECT_TRUE(suite == "render" || suite == "memory") << suite; // no other suite
+        if (suite != "render") continue;
+        rendered.push_back(name);
+        EXPECT_NE(detail.find("scene terrain.json 48x32x40, 1 entities"), std::string::npos) << detail;
+    }
+    // Every mode at the scene's render size, then the rebuild after an edit.
+    EXPECT_EQ(rendered, (std::vector<std::string>{"plain 40x24", "octree without beam 40x24", "octree 40x24", "octree+shadows 40x24",
+                                                  "octree+shadows+reflections 40x24", "rebuild after an edit"}))
+        << json;
+    // --sizes replaces the scene's size; the table names the scene in its detail column.
+    std::string table;
+    ToolRun sized = runTool("bench --quick --frames 1 --modes octree --sizes 32x16 --scene " + (dir / "terrain.json").string(), dir, &table);
+    ASSERT_EQ(sized.status, 0) << sized.err;
+    EXPECT_NE(table.find("octree 32x16"), std::string::npos) << table;
+    EXPECT_NE(table.find("scene terrain.json 48x32x40"), std::string::npos) << table;
+    EXPECT_EQ(table.find("40x24"), std::string::npos) << table;
+
+    write("broken.json", "{\"world\": {\"size\": [64, 64,]}}");
+    for (const std::string& bad : {(dir / "missing.json").string(), (dir / "broken.json").string(), dir.string()}) {
+        ToolRun rejected = runTool("bench --quick --frames 1 --scene " + bad, dir);
+        EXPECT_NE(rejected.status, 0) << bad;
+        EXPECT_EQ(std::count(rejected.err.begin(), rejected.err.end(), '\n'), 1) << bad << ": " << rejected.err;
+        EXPECT_NE(rejected.err.find("voxel bench: --scene: "), std::string::npos) << rejected.err;
+        EXPECT_EQ(rejected.out, "") << bad;
+    }
+    // The scene brings its own camera and world.
+    for (const char* flag : {" --camera ground", " --world 64"}) {
+        ToolRun rejected = runTool("bench --quick --frames 1 --scene " + (dir / "terrain.json").string() + flag, dir);
+        EXPECT_NE(rejected.status, 0) << flag;
+        EXPECT_EQ(std::count(rejected.err.begin(), rejected.err.end(), '\n'), 1) << flag << ": " << rejected.err;
     }
 }
 

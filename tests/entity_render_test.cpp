@@ -3,6 +3,7 @@
 // entities, cameras inside an entity's bounds and entities reaching outside the world; pool churn.
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <glm/gtc/quaternion.hpp>
 #include <gtest/gtest.h>
@@ -62,23 +63,26 @@ TEST_F(GpuTest, EntitiesMatchCpuReference)
     for (const auto& v : volumes) handles.push_back(pool.add(v));
 
     const int w = 96, h = 72;
-    // Primary rays take their tile's entities after the world or before it (Renderer::setEntitiesFirst);
-    // beam tiles of 2x2 and 3x3 raycast tiles (as GPUs have at 4K and above) list the entities of
-    // their wider cones; the last two start the world walk where the surface splat bounds it too (as
-    // GPUs do), with the beam pass for the entity lists alone (no tile queue).
-    Renderer renderers[6] = {Renderer(context(), w, h), Renderer(context(), w, h), Renderer(context(), w, h),
-                             Renderer(context(), w, h), Renderer(context(), w, h), Renderer(context(), w, h)};
-    renderers[1].setEntitiesFirst(true);
-    renderers[0].setEntitiesFirst(false);
-    renderers[2].setBeamTileScale(2);
-    renderers[3].setBeamTileScale(3);
-    renderers[3].setEntitiesFirst(true);
+    // Primary rays take their tile's entities after the world or before it (RenderPolicy::entitiesFirst,
+    // in both bounce loops); beam tiles of 2x2 and 3x3 raycast tiles (as GPUs have at 4K and above)
+    // list the entities of their wider cones; the last two start the world walk where the surface
+    // splat bounds it too (as GPUs do), with the beam pass for the entity lists alone (no tile queue).
+    std::vector<RenderPolicy> policies(6, defaultRenderPolicy(context(), w, h));
+    auto entitiesFirst = [](RenderPolicy& p, bool first) { p.entitiesFirst = p.entitiesFirstAtSingleTraceSite = first; };
+    entitiesFirst(policies[0], false);
+    entitiesFirst(policies[1], true);
+    policies[2].beamTileScale = 2;
+    policies[3].beamTileScale = 3;
+    entitiesFirst(policies[3], true);
     for (int i : {4, 5}) {
-        renderers[i].setSurfaceSplat(true);
-        renderers[i].setTileQueue(false);
+        policies[i].surfaceSplat = true;
+        policies[i].tileQueue = false;
     }
-    renderers[5].setBeamTileScale(2);
-    renderers[5].setEntitiesFirst(false);
+    policies[5].beamTileScale = 2;
+    entitiesFirst(policies[5], false);
+    for (RenderPolicy& p : policies) p.beamProof = defaultBeamProof(cpuDevicePolicy(context()), p.beamTileScale);
+    Renderer renderers[6] = {Renderer(context(), w, h, policies[0]), Renderer(context(), w, h, policies[1]), Renderer(context(), w, h, policies[2]),
+                             Renderer(context(), w, h, policies[3]), Renderer(context(), w, h, policies[4]), Renderer(context(), w, h, policies[5])};
     size_t bad = 0, total = 0, entityPixels = 0;
     for (int trial = 0; trial < 8; ++trial) {
         std::vector<CpuEntity> cpu;
@@ -155,9 +159,10 @@ TEST_F(GpuTest, TileQueueKeepsEntitiesInTheSky)
     RenderSettings s;
     s.width = w;
     s.height = h;
-    Renderer grid(context(), w, h), queued(context(), w, h);
-    grid.setTileQueue(false);
-    queued.setTileQueue(true);
+    RenderPolicy gridPolicy = defaultRenderPolicy(context(), w, h), queuedPolicy = gridPolicy;
+    gridPolicy.tileQueue = false;
+    queuedPolicy.tileQueue = true;
+    Renderer grid(context(), w, h, gridPolicy), queued(context(), w, h, queuedPolicy);
     grid.render(gpuWorld, &pool, camera, s);
     queued.render(gpuWorld, &pool, camera, s);
     EXPECT_EQ(grid.readColor(), queued.readColor());

@@ -1,7 +1,6 @@
 // The raycaster on worlds of the sizes users build (1024 and more on an edge, not cubic), on
-// lavapipe's own choices and on the GPUs' (VOXEL_GPU_POLICY), with the surface splat and with the
+// lavapipe's own choices and on the GPUs' (defaultRenderPolicy), with the surface splat and with the
 // plain DDA, against the double-precision CPU reference. Small images keep it to seconds per frame.
-#include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -18,16 +17,6 @@ namespace {
 
 using test::depthMismatches;
 using test::GpuTest;
-
-// Sets an environment variable for its lifetime (the renderer reads VOXEL_GPU_POLICY when made).
-class ScopedEnv {
-public:
-    ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
-    ~ScopedEnv() { unsetenv(name_); }
-
-private:
-    const char* name_;
-};
 
 struct LargeWorldCase {
     glm::ivec3 size;
@@ -50,21 +39,16 @@ void expectExactOnEveryPath(gpu::Context& context, const LargeWorldCase& c, int 
     std::string where = "world " + std::to_string(c.size.x) + "x" + std::to_string(c.size.y) + "x" + std::to_string(c.size.z) +
                         " seed " + std::to_string(c.seed);
 
-    // The device's own choices (lavapipe: the beam pass and its tile queue), then with the splat.
-    for (int splat = -1; splat <= 1; splat += 2) {
-        Renderer renderer(context, width, height);
-        if (splat > 0) renderer.setSurfaceSplat(true);
-        renderer.render(world, c.camera, settings);
-        EXPECT_EQ(depthMismatches(renderer.readDepth(), reference), 0u) << where << (splat > 0 ? ", surface splat" : ", device's choices");
-    }
-    // The GPUs' choices: below 1.5 M pixels no start pass, from there (or forced) the splat.
-    {
-        ScopedEnv gpuPolicy("VOXEL_GPU_POLICY", "1");
-        for (int splat = -1; splat <= 1; splat += 2) {
-            Renderer renderer(context, width, height);
-            if (splat > 0) renderer.setSurfaceSplat(true);
+    // lavapipe's choices (the beam pass and its tile queue) and the GPUs' (below 1.5 M pixels no start
+    // pass, from there the splat), each as chosen and with the splat.
+    for (bool cpuDevice : {true, false}) {
+        for (bool splat : {false, true}) {
+            RenderPolicy policy = defaultRenderPolicy(cpuDevice, width, height);
+            if (splat) policy.surfaceSplat = true;
+            Renderer renderer(context, width, height, policy);
             renderer.render(world, c.camera, settings);
-            EXPECT_EQ(depthMismatches(renderer.readDepth(), reference), 0u) << where << (splat > 0 ? ", GPU policy, splat" : ", GPU policy");
+            EXPECT_EQ(depthMismatches(renderer.readDepth(), reference), 0u)
+                << where << (cpuDevice ? ", lavapipe's choices" : ", GPUs' choices") << (splat ? ", surface splat" : "");
         }
     }
     Renderer plain(context, width, height);

@@ -2,10 +2,9 @@
 // random scenes and cameras (outside and inside the volume, axis-aligned and grazing rays).
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <memory>
-#include <numeric>
-#include <optional>
 #include <random>
 #include <string>
 #include <tuple>
@@ -55,17 +54,13 @@ struct GpuDepth {
     std::vector<uint32_t> heat;
 };
 
-// How a test frame is rendered; -1 / 0: the device's own choice.
+// How a test frame is rendered: the world's leaf size, the settings' octree and start passes, and
+// changes to the device's render policy.
 struct TestRender {
     bool octree = true;
     int leaf = 8;
     bool beam = true;
-    std::optional<Renderer::BeamProof> beamProof; // unset: the device's
-    int beamTileScale = 0;
-    int predicatedWalk = -1; // world_traversal.glsl's two forms: the GPUs' (1) and lavapipe's (0)
-    int lazyClimbs = -1;     // the predicated form's lazy climbs; -1: on with it (as GPUs at 4K)
-    int laneBlocks = -1;     // raycast.comp's mapping of invocations to pixels; -1: the device's
-    int surfaceSplat = -1;   // the surface splat's start bounds instead of the beam pass's; -1: the device's
+    std::function<void(RenderPolicy&)> policy; // empty: the device's policy as it is
 };
 
 GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Camera& camera, int w, int h, const TestRender& how = {})
@@ -74,13 +69,9 @@ GpuDepth renderDepth(gpu::Context& context, const VoxelVolume& volume, const Cam
     world.upload(volume);
     Palette palette;
     world.uploadPalette(palette);
-    Renderer renderer(context, w, h);
-    if (how.beamProof) renderer.setBeamProof(*how.beamProof);
-    renderer.setBeamTileScale(how.beamTileScale);
-    if (how.predicatedWalk >= 0) renderer.setPredicatedWorldWalk(how.predicatedWalk != 0);
-    renderer.setLazyClimbs(how.lazyClimbs >= 0 ? how.lazyClimbs != 0 : how.predicatedWalk == 1);
-    if (how.laneBlocks >= 0) renderer.setLaneBlocks(how.laneBlocks != 0);
-    if (how.surfaceSplat >= 0) renderer.setSurfaceSplat(how.surfaceSplat != 0);
+    RenderPolicy policy = defaultRenderPolicy(context, w, h);
+    if (how.policy) how.policy(policy);
+    Renderer renderer(context, w, h, policy);
     RenderSettings s;
     s.width = w;
     s.height = h;
@@ -126,9 +117,11 @@ TEST_F(GpuTest, DepthMatchesCpuReferenceOnRandomScenes)
             for (int mode = 0; mode < 4; ++mode) {
                 TestRender how;
                 how.octree = mode < 3;
-                how.predicatedWalk = mode == 1 || mode == 2 ? 1 : 0;
-                how.lazyClimbs = mode == 2 ? 1 : 0;
-                how.laneBlocks = mode == 0 ? 1 : 0;
+                how.policy = [mode](RenderPolicy& p) {
+                    p.predicatedWorldWalk = mode == 1 || mode == 2;
+                    p.lazyClimbs = mode == 2;
+                    p.laneBlocks = mode == 0;
+                };
                 GpuDepth gpu = renderDepth(context(), volume, camera, w, h, how);
                 size_t bad = depthMismatches(gpu.depth, ref);
                 totalBad += bad;
@@ -184,8 +177,10 @@ TEST_F(GpuTest, DeepPyramidLevelsMatchCpuReference)
             // reference alone, see above) and without (bit for bit the indexed walk's depth).
             for (int mode = 0; mode < 3; ++mode) {
                 TestRender how;
-                how.predicatedWalk = mode > 0 ? 1 : 0;
-                how.lazyClimbs = mode == 1 ? 1 : 0;
+                how.policy = [mode](RenderPolicy& p) {
+                    p.predicatedWorldWalk = mode > 0;
+                    p.lazyClimbs = mode == 1;
+                };
                 GpuDepth gpu = renderDepth(context(), volume, camera, w, h, how);
                 EXPECT_LE(depthMismatches(gpu.depth, ref), 2u) << "size " << size.x << "x" << size.y << "x" << size.z << " camera " << cam << " mode " << mode;
                 if (mode == 0) indexedDepth = gpu.depth;
@@ -313,10 +308,15 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
             // lavapipe's (prove more, one invocation), with none to two rounds of parallel stretch
             // proofs after the walk, and beam tiles of 1x1 to 3x3 raycast tiles (the GPUs' wider
             // cones at high resolutions).
+            // Odd scenes walk the GPUs' predicated form, with its lazy climbs as at 4K.
+            auto walk = [scene](RenderPolicy& p) { p.predicatedWorldWalk = p.lazyClimbs = scene % 2 == 1; };
             TestRender withBeam, withoutBeam;
-            withBeam.beamProof = Renderer::BeamProof{cam % 2 == 0 ? 0 : 16, (scene + cam) % 3, scene % 2 == 0 ? 8 : 1};
-            withBeam.beamTileScale = 1 + (scene + cam) % 3;
-            withBeam.predicatedWalk = withoutBeam.predicatedWalk = scene % 2;
+            withBeam.policy = [&](RenderPolicy& p) {
+                walk(p);
+                p.beamProof = BeamProof{cam % 2 == 0 ? 0 : 16, (scene + cam) % 3, scene % 2 == 0 ? 8 : 1};
+                p.beamTileScale = 1 + (scene + cam) % 3;
+            };
+            withoutBeam.policy = walk;
             withoutBeam.beam = false;
             GpuDepth with = renderDepth(context(), volume, camera, w, h, withBeam);
             GpuDepth without = renderDepth(context(), volume, camera, w, h, withoutBeam);
@@ -328,56 +328,43 @@ TEST_F(GpuTest, BeamStartsNeverSkipAVoxel)
 }
 
 // The surface splat may only move ray starts forward to where a ray can first meet a cell's surface
-// box (the bounding box of its surface voxels), per tile or, drawn by the rasterizer, per pixel. Its
-// weak spots are boxes whose projection it rounds (lone voxels, thin rods seen edge-on, rays grazing
-// a face), boxes that cross the plane in front of the camera (cameras inside the volume, or right
-// next to a surface), cameras inside a solid cell, and surface voxels in cells whose neighbour cells
-// are all occupied (a tunnel through a block, seen from inside and from in front of its mouth), so
-// the scenes mix those and the cameras span far, near, inside, inside solid voxels, in the tunnel,
-// before it and grazing. Both forms must give the reference's depth; with either walk but the lazy
-// climbs the frame walked from the camera's, bit for bit.
+// box (the bounding box of its surface voxels). Its weak spots are boxes whose projection it rounds
+// (lone voxels, thin rods seen edge-on, rays grazing a face), boxes that cross the plane in front of
+// the camera (cameras inside the volume, or right next to a surface), cameras inside a solid cell, and
+// surface voxels in cells whose neighbour cells are all occupied (a tunnel through a block, seen from
+// inside and from in front of its mouth), so the scenes mix those and the cameras span far, near,
+// inside, inside solid voxels, in the tunnel, before it and grazing. The splat must give the
+// reference's depth; with either walk but the lazy climbs the frame walked from the camera's, bit for
+// bit.
 TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
 {
     std::mt19937 rng(5151);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     StartProofTally tally;
     Palette palette;
-    // The splat's forms: per tile alone, per pixel from the raster, per tile with each ray's entries
-    // into the nearest boxes its tile's bin keeps; with room for one listed word's surface boxes (the rest splatting
-    // their cells whole) and bins of one box (most of them full).
-    struct SplatForm {
+    // The splat with the default room for surface boxes, and with room for one listed word's (the
+    // rest splatting their cells whole).
+    struct SplatCase {
         const char* name;
-        bool raster;
         size_t boxWords; // 0: the default
-        int bins;
     };
-    const SplatForm forms[] = {{"tiles", false, 0, 0},
-                               {"raster", true, 0, 0},
-                               {"bins of 8", false, 0, 8},
-                               {"tiles, one word's boxes", false, 1, 0},
-                               {"raster, one word's boxes", true, 1, 0},
-                               {"one-box bins, one word's boxes", false, 1, 1}};
+    const SplatCase forms[] = {{"tiles", 0}, {"tiles, one word's boxes", 1}};
     // Renderers by image size, splat (0 none, else 1 + its form) and walk form, kept across scenes
     // (each compiles its pipelines once).
     std::map<std::tuple<int, int, int, int>, std::unique_ptr<Renderer>> renderers;
     auto renderer = [&](int w, int h, int splat, int walk) -> Renderer& {
         auto& r = renderers[{w, h, splat, walk}];
         if (!r) {
-            r = std::make_unique<Renderer>(context(), w, h);
-            r->setSurfaceSplat(splat > 0);
-            if (splat > 0) {
-                const SplatForm& form = forms[splat - 1];
-                r->setSurfaceRaster(form.raster);
-                r->setSplatBoxWords(form.boxWords);
-                r->setSplatBins(form.bins);
-            }
-            r->setTileQueue(false); // lavapipe's queue would run the beam pass beside the splat
-            r->setPredicatedWorldWalk(walk > 0);
-            r->setLazyClimbs(walk == 2);
+            RenderPolicy policy = defaultRenderPolicy(context(), w, h);
+            policy.surfaceSplat = splat > 0;
+            if (splat > 0) policy.splatBoxWords = forms[splat - 1].boxWords;
+            policy.tileQueue = false; // lavapipe's queue would run the beam pass beside the splat
+            policy.predicatedWorldWalk = walk > 0;
+            policy.lazyClimbs = walk == 2;
+            r = std::make_unique<Renderer>(context(), w, h, policy);
         }
         return *r;
     };
-    uint64_t steps[3] = {}; // tiles, raster, bins
     // One camera's frame with the splat in each form, each against the frame walked from the camera
     // and the reference.
     auto compare = [&](StartProofTally& into, GpuWorld& world, const VoxelVolume& volume, const Camera& camera, int w, int h, int walk,
@@ -399,13 +386,6 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
             // Lazy climbs may take the other of two touching cells on rays along voxel faces (see
             // DepthMatchesCpuReferenceOnRandomScenes): that walk answers to the reference alone.
             into.add(with, without, reference, walk != 2, where + ", " + forms[form].name);
-            if (form < 3) steps[form] += std::accumulate(with.heat.begin(), with.heat.end(), uint64_t(0));
-            if (forms[form].bins > 1) {
-                // The bins keep their tiles' nearest boxes whatever order the GPU's threads bring
-                // them in (lavapipe's threads race too), so the walk is the same step for step.
-                splat.render(world, camera, s);
-                EXPECT_EQ(splat.readHeat(), with.heat) << where << ", " << forms[form].name << ": the heat map changed between frames";
-            }
         }
     };
     for (int scene = 0; scene < 6; ++scene) {
@@ -447,10 +427,6 @@ TEST_F(GpuTest, SurfaceSplatStartsNeverSkipAVoxel)
     }
     EXPECT_LE(double(tally.bad), 0.0005 * double(tally.pixels)) << tally.bad << " of " << tally.pixels;
     EXPECT_LT(tally.stepsWith * 5, tally.stepsWithout * 4);
-    EXPECT_LT(steps[1], steps[0]); // the per-pixel bounds are the tighter
-    if (context().bufferInt64Atomics()) {
-        EXPECT_LT(steps[2], steps[0]); // else the bins are off
-    }
     // A solid block wider than an occupancy word around it: the words in its middle hold no surface
     // voxel, so the splat's word list leaves them out, and a camera inside one (in the middle, and where
     // four words meet) must still find the near cells around it; so must one in a blind tunnel that
@@ -515,12 +491,15 @@ TEST_F(GpuTest, TileQueueRendersTheSameFrame)
     palette.materials[2].reflect = 0.6f;
     uint32_t skyTiles = 0, tracedTiles = 0;
     const int w = 101, h = 67;
-    Renderer grid(context(), w, h), queued(context(), w, h), traced(context(), w, h);
-    grid.setTileQueue(false);
-    queued.setTileQueue(true);
+    Renderer traced(context(), w, h);
     for (int scale = 1; scale <= 3; ++scale) {
-        grid.setBeamTileScale(scale);
-        queued.setBeamTileScale(scale);
+        RenderPolicy policy = defaultRenderPolicy(context(), w, h);
+        policy.beamTileScale = scale;
+        policy.beamProof = defaultBeamProof(cpuDevicePolicy(context()), scale);
+        policy.tileQueue = false;
+        Renderer grid(context(), w, h, policy);
+        policy.tileQueue = true;
+        Renderer queued(context(), w, h, policy);
         for (int scene = 0; scene < 2; ++scene) {
             glm::ivec3 size(40 + scene * 11 + scale * 3, 30 + scene * 7, 46 - scene * 5);
             VoxelVolume volume = randomScene(rng, size);
@@ -625,8 +604,9 @@ TEST_F(GpuTest, EditsBetweenFramesShowOnTheNextFrame)
     const int w = 80, h = 56;
     // The device's start pass and the surface splat (GPUs'), whose list of words with surface cells
     // follows the edits.
-    Renderer renderer(context(), w, h), splat(context(), w, h);
-    splat.setSurfaceSplat(true);
+    RenderPolicy splatPolicy = defaultRenderPolicy(context(), w, h);
+    splatPolicy.surfaceSplat = true;
+    Renderer renderer(context(), w, h), splat(context(), w, h, splatPolicy);
     RenderSettings s;
     s.width = w;
     s.height = h;

@@ -1,6 +1,8 @@
 // The sun height map (sun_map.comp) only shortens shadow rays: frames with it must equal frames
 // without it bit for bit, for any sun direction, texel edge, camera, edit and mirror bounce, while
 // their shadow rays take fewer steps.
+#include <limits>
+#include <map>
 #include <memory>
 #include <random>
 
@@ -122,6 +124,17 @@ TEST_F(GpuTest, SunHeightMapLeavesShadowsUnchanged)
                               {0.05f, 0.2f, -0.98f}, {0.7f, 0.7f, 0.0f}};
     const float texels[] = {2.0f, 0.5f, 1.0f, 3.0f, 8.0f, 2.0f};
     const int w = 96, h = 64;
+    // A renderer per texel edge, kept across scenes (each compiles its pipelines once).
+    std::map<float, std::unique_ptr<Renderer>> mapped;
+    auto mappedRenderer = [&](float texel) -> Renderer& {
+        std::unique_ptr<Renderer>& renderer = mapped[texel];
+        if (!renderer) {
+            RenderPolicy policy = defaultRenderPolicy(context(), w, h);
+            policy.sunMapTexel = texel;
+            renderer = std::make_unique<Renderer>(context(), w, h, policy);
+        }
+        return *renderer;
+    };
     size_t shadowedFrames = 0;
     for (int scene = 0; scene < 2; ++scene) {
         glm::ivec3 size = scene == 0 ? glm::ivec3(64, 48, 64) : glm::ivec3(70, 41, 53); // partial cells at the edges
@@ -129,10 +142,11 @@ TEST_F(GpuTest, SunHeightMapLeavesShadowsUnchanged)
         GpuWorld world(context(), {size, 8, false});
         world.upload(volume);
         world.uploadPalette(mirrorPalette());
-        Renderer plain(context(), w, h), mapped(context(), w, h);
-        plain.setSunMapTexel(0.0f);
+        RenderPolicy noMap = defaultRenderPolicy(context(), w, h);
+        noMap.sunMapTexel = 0.0f;
+        Renderer plain(context(), w, h, noMap);
         for (int k = 0; k < 6; ++k) {
-            mapped.setSunMapTexel(texels[k]);
+            Renderer& mapped = mappedRenderer(texels[k]);
             Camera camera;
             if (k % 3 == 2) { // inside the volume, under the floating boxes
                 camera.position = glm::vec3(size) * glm::vec3(0.2f, 0.6f, 0.25f);
@@ -167,8 +181,9 @@ TEST_F(GpuTest, SunHeightMapFollowsEditsAndTheSun)
     world.uploadPalette(mirrorPalette());
     GpuEditor editor(context(), world);
     const int w = 80, h = 56;
-    Renderer plain(context(), w, h), mapped(context(), w, h);
-    plain.setSunMapTexel(0.0f);
+    RenderPolicy noMap = defaultRenderPolicy(context(), w, h);
+    noMap.sunMapTexel = 0.0f;
+    Renderer plain(context(), w, h, noMap), mapped(context(), w, h);
     Camera camera;
     camera.position = glm::vec3(-20.0f, 80.0f, -30.0f);
     camera.lookAt = glm::vec3(size) * 0.5f;
@@ -220,10 +235,11 @@ TEST_F(GpuTest, SunGridCastsTheSameEntityShadowsAsTheBvh)
     }
     pool.commit();
     const int w = 96, h = 72;
-    Renderer plain(context(), w, h), mapped(context(), w, h), unrolled(context(), w, h);
-    plain.setSunMapTexel(0.0f);
+    RenderPolicy noMap = defaultRenderPolicy(context(), w, h), unrolledLoop = noMap;
+    noMap.sunMapTexel = 0.0f;
     // Frames with a mirror bounce run the one-call-site loop; the unrolled loop must light them alike.
-    unrolled.setSingleTraceSite(false);
+    unrolledLoop.singleTraceSite = false;
+    Renderer plain(context(), w, h, noMap), mapped(context(), w, h), unrolled(context(), w, h, unrolledLoop);
     const glm::vec3 suns[] = {{0.45f, 0.8f, 0.3f}, {0.0f, 1.0f, 0.0f}, {-0.6f, 0.5f, 0.2f}, {0.3f, 0.9f, -0.4f}};
     for (int k = 0; k < 4; ++k) {
         Camera camera;
@@ -275,11 +291,13 @@ TEST_F(GpuTest, DeferredMirrorRaysGiveTheSameFrame)
     }
     pool.commit();
     const int w = 96, h = 72;
-    Renderer deferred(context(), w, h), unrolled(context(), w, h), single(context(), w, h);
-    deferred.setDeferredMirrors(true);
-    unrolled.setDeferredMirrors(false);
-    unrolled.setSingleTraceSite(false);
-    single.setDeferredMirrors(false);
+    const RenderPolicy device = defaultRenderPolicy(context(), w, h);
+    RenderPolicy deferring = device, unrolledLoop = device, singleSite = device;
+    deferring.deferMirrorsMinEntities = 0; // the world alone too
+    deferring.deferMirrorsMaxEntities = std::numeric_limits<int>::max();
+    unrolledLoop.deferMirrorsMaxEntities = singleSite.deferMirrorsMaxEntities = -1;
+    unrolledLoop.singleTraceSite = false;
+    Renderer deferred(context(), w, h, deferring), unrolled(context(), w, h, unrolledLoop), single(context(), w, h, singleSite);
     size_t frames = 0;
     for (int k = 0; k < 4; ++k) {
         Camera camera;

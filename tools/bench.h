@@ -27,9 +27,10 @@ struct BenchOptions {
     std::vector<std::string> renderModes; // the render suite's modes by name; empty = all
     std::vector<std::pair<int, int>> renderSizes; // the render suite's image sizes; empty = the suite's own
     float groundEye = 0.0f; // > 0: the render and entity suites' camera is a player's this many voxels above the valley floor, not the thesis scene's
-    int surfaceSplat = -1; // primary rays' start bound in the render and entity suites: 1 surface splat, 0 beam pass, -1 the device's
-    bool surfaceRaster = false; // the splat's bound per pixel (surface raster), else per tile
-    int splatBins = -1;         // per tile: boxes listed for each ray's entry (-1: the renderer's default)
+    // Where primary rays start in the render and entity suites: the device's choice, the surface
+    // splat's bound or the beam pass's (--start; RenderPolicy's surfaceSplat and beamPass).
+    enum class Start { Device, Splat, Beam } start = Start::Device;
+    std::string scene; // --scene: the render suite draws this scene file instead of the thesis scene
 };
 
 // Suites implemented in their own files.

@@ -4,12 +4,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 
+#include "core/ecs.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "gpu/context.h"
+#include "io/scene.h"
+#include "io/scene_entities.h"
+#include "io/scene_world.h"
+#include "world/entity_systems.h"
 #include "world/gpu_entities.h"
 #include "world/gpu_world.h"
 #include "render/renderer.h"
@@ -27,21 +34,22 @@ namespace {
 
 const char* kBenchUsage =
     "usage: voxel bench [--json] [--quick] [--only render,entities,edit,import,ecs] [--world N] [--frames N] [--device NAME]\n"
-    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|splat-raster|beam]\n"
-    "                   [--splat-bins N] [--camera thesis|ground[:EYE]]\n"
+    "                   [--entities N,N,...] [--largest] [--modes MODE,...] [--sizes WxH,...] [--start splat|beam]\n"
+    "                   [--camera thesis|ground[:EYE]] [--scene SCENE.json]\n"
     "Runs the benchmark suites and prints a table (or JSON with --json).\n"
     "--quick uses small sizes (for lavapipe and CI smoke runs).\n"
     "--entities picks the entity counts of the entities suite (default 10,100,1000,10000).\n"
     "--largest renders at the largest image size only (3840x2160; 640x360 with --quick).\n"
     "--modes picks the render suite's modes: plain, octree-without-beam, octree, octree+shadows,\n"
     "        octree+shadows+reflections (default all); --sizes its image sizes (e.g. 3840x2160,1920x1088).\n"
-    "--start picks where primary rays start in octree modes: the surface splat's bound per tile (splat),\n"
-    "        its bound per pixel drawn by the rasterizer (splat-raster) or the beam pass's (default: the\n"
-    "        device's choice, splat on GPUs, beam on lavapipe).\n"
-    "--splat-bins adds to the splat's tiles bins of their N nearest surface boxes, each ray's start its\n"
-    "        entry into them (0..16, default 0: none).\n"
+    "--start picks where primary rays start in octree modes: the surface splat's bound (splat) or the\n"
+    "        beam pass's (beam; default: the device's choice, the splat on GPUs from 1.5 M pixels, the\n"
+    "        beam pass on lavapipe).\n"
     "--camera picks the render and entity suites' camera: the thesis scene's (default) or a player's EYE\n"
-    "        voxels (default 2, at most 64) above the valley floor, looking level across it.\n";
+    "        voxels (default 2, at most 64) above the valley floor, looking level across it.\n"
+    "--scene runs the render suite on a scene file instead of the thesis scene: its world (before its\n"
+    "        timed edits), entities, camera and sun, at its render size unless --sizes is given; alone,\n"
+    "        it runs the render suite only.\n";
 
 // The non-empty items of a comma-separated flag value.
 std::vector<std::string> commaSeparated(const std::string& text)
@@ -73,7 +81,7 @@ const FlagSuites kFlagSuites[] = {{"--modes", {"render"}},
                                   {"--entities", {"entities"}},
                                   {"--largest", {"render", "entities"}},
                                   {"--start", {"render", "entities"}},
-                                  {"--splat-bins", {"render", "entities"}},
+                                  {"--scene", {"render"}},
                                   {"--camera", {"render", "entities"}},
                                   {"--frames", {"render", "entities"}},
                                   {"--world", {"render", "entities", "edit"}},
@@ -96,9 +104,8 @@ double median(std::vector<double> v)
 // Renders warm-up frames (the callable returns a frame's GPU milliseconds) for at least 200 ms of
 // wall time and until the GPU's speed has settled: after seconds of CPU work (generating the world,
 // filling a large entity pool, compiling a pipeline variant) a GPU's clock has dropped, and a few
-// frames are too short for it to ramp up again (seen on an H100: the first row after a 10,000-entity
-// pool ran 2.5x slower in two runs of three; on an H200 the first frames with new variants ran up to
-// 7x slower, at its idle clock, for more than 200 ms). Settled: the median of the last eight frames
+// frames are too short for it to ramp up again (seen on H100s and H200s, whose first rows then ran at
+// the idle clock: docs/benchmark-history.md). Settled: the median of the last eight frames
 // within 3% of the eight before; at most 3 s.
 template <class Frame>
 void warmUp(Frame&& frame)
@@ -189,34 +196,101 @@ std::unique_ptr<GpuWorld> thesisWorld(gpu::Context& context, const BenchOptions&
     return gpuWorld;
 }
 
-void benchRender(gpu::Context& context, const BenchOptions& options, int frames, std::vector<BenchRow>& rows)
+// The renderer's policy for one image size: the device's measured choices, the start bound --start names.
+RenderPolicy benchPolicy(gpu::Context& context, const BenchOptions& options, glm::ivec2 size)
 {
-    int n = options.worldSize;
+    RenderPolicy policy = defaultRenderPolicy(context, size.x, size.y);
+    if (options.start == BenchOptions::Start::Splat) policy.surfaceSplat = true;
+    if (options.start == BenchOptions::Start::Beam) {
+        policy.surfaceSplat = false;
+        policy.beamPass = true;
+    }
+    return policy;
+}
+
+// What the render suite draws: the thesis scene or a scene file's world, with its entities, camera,
+// sun and image sizes, and how its rows name it.
+struct RenderSubject {
+    std::unique_ptr<GpuWorld> world;
+    // A scene file's entities. Members go in reverse order: the registry (whose hooks release pool
+    // storage) before the pool, both before the world.
+    std::unique_ptr<GpuEntityPool> pool;
+    std::unique_ptr<Registry> registry;
     Camera camera;
-    std::unique_ptr<GpuWorld> world = thesisWorld(context, options, camera);
-    GpuWorld& gpuWorld = *world;
+    glm::vec3 sunDirection{0.45f, 0.8f, 0.3f};
+    std::vector<glm::ivec2> sizes;
+    std::string worldName; // the memory rows' name of the world: "512^3 world"
+    std::string label;     // the render rows' name of the scene: "thesis scene 512^3"
+    ~RenderSubject()
+    {
+        if (registry) registry->clear();
+    }
+    const GpuEntityPool* entities() const { return pool && pool->entityCount() > 0 ? pool.get() : nullptr; }
+};
 
-    size_t volumeBytes = size_t(n) * size_t(n) * size_t(n);
+// The thesis scene at the suite's sizes (thesis Tables 5.1 and 5.2).
+void thesisSubject(gpu::Context& context, const BenchOptions& options, RenderSubject& subject)
+{
+    const int n = options.worldSize;
+    subject.world = thesisWorld(context, options, subject.camera);
+    subject.sizes = {{720, 416}, {1088, 720}, {1920, 1088}, {3840, 2160}};
+    if (options.quick) subject.sizes = {{640, 360}};
+    subject.worldName = concat(n, "^3 world");
+    subject.label = concat("thesis scene ", n, "^3", options.groundEye > 0.0f ? concat(", ground camera ", options.groundEye, " voxels up") : std::string());
+}
+
+// A scene file's world (generator or source file, before its timed edits) with its palette and leaf
+// size, its entities, camera and sun, at its render size.
+void sceneSubject(gpu::Context& context, const Scene& scene, const std::string& name, RenderSubject& subject)
+{
+    VoxelVolume volume = buildWorldVolume(scene);
+    subject.world = std::make_unique<GpuWorld>(context, GpuWorldDesc{volume.size(), scene.render.leafSize, false});
+    subject.world->upload(volume);
+    subject.world->uploadPalette(scene.palette());
+    subject.pool = std::make_unique<GpuEntityPool>(context);
+    subject.registry = std::make_unique<Registry>();
+    connectEntityPool(*subject.registry, *subject.pool);
+    spawnSceneEntities(scene, *subject.registry);
+    syncEntitiesToGpu(*subject.registry, *subject.pool);
+    subject.camera = sceneCamera(scene);
+    subject.sunDirection = scene.sun.direction;
+    subject.sizes = {{scene.render.width, scene.render.height}};
+    glm::ivec3 size = volume.size();
+    subject.worldName = concat(size.x, "x", size.y, "x", size.z, " world");
+    size_t entities = subject.pool->entityCount();
+    subject.label = concat("scene ", name, " ", size.x, "x", size.y, "x", size.z, entities > 0 ? concat(", ", entities, " entities") : std::string());
+}
+
+void benchRender(gpu::Context& context, const BenchOptions& options, const Scene* scene, int frames, std::vector<BenchRow>& rows)
+{
+    RenderSubject subject;
+    if (scene)
+        sceneSubject(context, *scene, std::filesystem::path(options.scene).filename().string(), subject);
+    else
+        thesisSubject(context, options, subject);
+    GpuWorld& gpuWorld = *subject.world;
+    const GpuEntityPool* entities = subject.entities();
+    const Camera& camera = subject.camera;
+    const std::string& label = subject.label;
+    const glm::ivec3 worldSize = gpuWorld.size();
+
+    size_t volumeBytes = size_t(worldSize.x) * size_t(worldSize.y) * size_t(worldSize.z);
     rows.push_back({"memory", "octree overhead", 100.0 * double(gpuWorld.octreeCounts().size()) / double(volumeBytes), "%",
-                    concat(n, "^3 world, leaf ", gpuWorld.layout().leafSize(), ", ", gpuWorld.octreeCounts().size(), " bytes of counts")});
+                    concat(subject.worldName, ", leaf ", gpuWorld.layout().leafSize(), ", ", gpuWorld.octreeCounts().size(), " bytes of counts")});
     rows.push_back({"memory", "occupancy pyramid overhead", 100.0 * double(gpuWorld.occupancyWords().size()) / double(volumeBytes), "%",
-                    concat(n, "^3 world, ", gpuWorld.occupancyWords().size(), " bytes of 64-bit masks")});
-    GpuWorld doubled(context, {glm::ivec3(n), gpuWorld.layout().leafSize(), true});
+                    concat(subject.worldName, ", ", gpuWorld.occupancyWords().size(), " bytes of 64-bit masks")});
+    GpuWorld doubled(context, {worldSize, gpuWorld.layout().leafSize(), true});
     rows.push_back({"memory", "device bytes per voxel", double(doubled.deviceBytes()) / double(volumeBytes), "B/voxel",
-                    concat(n, "^3 world: old + new volumes, count octree, occupancy pyramid")});
+                    concat(subject.worldName, ": old + new volumes, count octree, occupancy pyramid")});
 
-    std::vector<glm::ivec2> sizes = {{720, 416}, {1088, 720}, {1920, 1088}, {3840, 2160}};
-    if (options.quick) sizes = {{640, 360}};
+    std::vector<glm::ivec2> sizes = subject.sizes;
     if (options.onlyLargest) sizes = {sizes.back()};
     if (!options.renderSizes.empty()) {
         sizes.clear();
         for (auto [w, h] : options.renderSizes) sizes.push_back({w, h});
     }
     for (glm::ivec2 size : sizes) {
-        Renderer renderer(context, size.x, size.y);
-        if (options.surfaceSplat >= 0) renderer.setSurfaceSplat(options.surfaceSplat != 0);
-        renderer.setSurfaceRaster(options.surfaceRaster);
-        if (options.splatBins >= 0) renderer.setSplatBins(options.splatBins);
+        Renderer renderer(context, size.x, size.y, benchPolicy(context, options, size));
         double plainMs = 0.0;
         for (const RenderMode& mode : kRenderModes) {
             if (!options.renderModes.empty() &&
@@ -229,13 +303,13 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             s.shadows = mode.shadows;
             s.reflections = mode.reflections;
             s.beam = mode.beam;
-            s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
-            warmUp([&] { return renderer.render(gpuWorld, camera, s).raycastMs; });
+            s.sunDirection = subject.sunDirection;
+            warmUp([&] { return renderer.render(gpuWorld, entities, camera, s).raycastMs; });
             if (std::string stats = renderer.lastRaycastStatistics(); !stats.empty() && size == sizes.front())
                 logInfo("raycast shader, ", mode.name, ": ", stats);
             std::vector<double> ms, beamMs;
             for (int f = 0; f < frames; ++f) {
-                FrameTimings timings = renderer.render(gpuWorld, camera, s);
+                FrameTimings timings = renderer.render(gpuWorld, entities, camera, s);
                 ms.push_back(timings.raycastMs);
                 beamMs.push_back(timings.beamMs);
             }
@@ -251,13 +325,13 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
             rows.push_back({"render", name, m, "ms",
                             concat(rays / 1e9, " G primary rays/s; ", 1000.0 / m, " fps; ", iterations, " iterations/pixel; ",
                                    median(beamMs) > 0.0 ? concat("start passes ", median(beamMs), " ms; ") : std::string(),
-                                   queue.x + queue.y > 0 ? concat("tile queue ", queue.x, " traced, ", queue.y, " sky; ") : std::string(), "thesis scene ", n, "^3", options.groundEye > 0.0f ? concat(", ground camera ", options.groundEye, " voxels up") : std::string(), "; median of ", frames,
-                                   mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
+                                   queue.x + queue.y > 0 ? concat("tile queue ", queue.x, " traced, ", queue.y, " sky; ") : std::string(), label,
+                                   "; median of ", frames, mode.octree && plainMs > 0 ? concat("; ", plainMs / m, "x plain").c_str() : "")});
         }
         if (size == sizes.front()) {
             size_t bytes = renderer.worldStructureBytes(gpuWorld);
             rows.push_back({"memory", "renderer structures overhead", 100.0 * double(bytes) / double(volumeBytes), "%",
-                            concat(n, "^3 world, ", bytes, " bytes: beam pyramid, sun height map (", renderer.sunMapTexel(),
+                            concat(subject.worldName, ", ", bytes, " bytes: beam pyramid, sun height map (", renderer.policy().sunMapTexel,
                                    "-voxel texels), build scratch, surface splat word list")});
         }
         if (size != sizes.back()) continue;
@@ -266,14 +340,14 @@ void benchRender(gpu::Context& context, const BenchOptions& options, int frames,
         RenderSettings s;
         s.width = size.x;
         s.height = size.y;
-        s.sunDirection = glm::vec3(0.45f, 0.8f, 0.3f);
+        s.sunDirection = subject.sunDirection;
         std::vector<double> rebuild;
         for (int f = 0; f < frames; ++f) {
             gpuWorld.markVoxelsChanged();
-            rebuild.push_back(renderer.render(gpuWorld, camera, s).rebuildMs);
+            rebuild.push_back(renderer.render(gpuWorld, entities, camera, s).rebuildMs);
         }
         rows.push_back({"render", "rebuild after an edit", median(rebuild), "ms",
-                        concat("occupancy pyramid from the voxels, beam pyramid from it, sun height map; thesis scene ", n, "^3; median of ", frames)});
+                        concat("occupancy pyramid from the voxels, beam pyramid from it, sun height map; ", label, "; median of ", frames)});
     }
 }
 
@@ -314,10 +388,7 @@ void benchEntities(gpu::Context& context, const BenchOptions& options, int frame
         }
         pool.commit();
         for (glm::ivec2 size : sizes) {
-            Renderer renderer(context, size.x, size.y);
-            if (options.surfaceSplat >= 0) renderer.setSurfaceSplat(options.surfaceSplat != 0);
-            renderer.setSurfaceRaster(options.surfaceRaster);
-            if (options.splatBins >= 0) renderer.setSplatBins(options.splatBins);
+            Renderer renderer(context, size.x, size.y, benchPolicy(context, options, size));
             for (int reflections : {0, 1}) {
                 RenderSettings s;
                 s.width = size.x;
@@ -388,7 +459,8 @@ int runBench(const Args& args)
         std::fputs(kBenchUsage, stdout);
         return 0;
     }
-    checkArgs(args, {"--help", "--json", "--quick", "--largest"}, {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes", "--start", "--splat-bins", "--camera"});
+    checkArgs(args, {"--help", "--json", "--quick", "--largest"},
+              {"--only", "--world", "--frames", "--device", "--entities", "--modes", "--sizes", "--start", "--camera", "--scene"});
     BenchOptions options;
     options.quick = hasFlag(args, "--quick");
     options.worldSize = flagInt(args, "--world", options.quick ? 128 : 512);
@@ -423,18 +495,26 @@ int runBench(const Args& args)
         options.renderSizes.push_back({w, h});
     }
     if (std::string start = flagValue(args, "--start"); !start.empty()) {
-        require(start == "splat" || start == "splat-raster" || start == "beam", concat("--start: '", start, "' is not splat, splat-raster or beam"));
-        options.surfaceSplat = start == "beam" ? 0 : 1;
-        options.surfaceRaster = start == "splat-raster";
-    }
-    if (!flagValue(args, "--splat-bins").empty()) {
-        options.splatBins = flagInt(args, "--splat-bins", kSplatBinCapacity);
-        require(options.splatBins >= 0 && options.splatBins <= SPLAT_MAX_BIN_CAPACITY, concat("--splat-bins: must be in 0..", SPLAT_MAX_BIN_CAPACITY));
+        require(start == "splat" || start == "beam", concat("--start: '", start, "' is not splat or beam"));
+        options.start = start == "splat" ? BenchOptions::Start::Splat : BenchOptions::Start::Beam;
     }
     if (std::string camera = flagValue(args, "--camera"); !camera.empty() && camera != "thesis") {
         double eye = camera == "ground" ? 2.0 : camera.rfind("ground:", 0) == 0 ? parseNumber(camera.substr(7)).value_or(0.0) : 0.0;
         require(eye > 0.0 && eye <= 64.0, concat("--camera: '", camera, "' is not thesis, ground or ground:EYE with EYE in (0, 64]"));
         options.groundEye = float(eye);
+    }
+    // The scene file is read before any work, so a bad one is the only message. Alone, --scene runs the
+    // render suite only.
+    std::optional<Scene> scene;
+    if (hasFlag(args, "--scene")) {
+        options.scene = flagValue(args, "--scene");
+        require(!options.scene.empty(), "--scene: expected a scene file");
+        try {
+            scene = loadScene(options.scene);
+        } catch (const Error& e) {
+            throw Error(concat("--scene: ", e.what()));
+        }
+        if (!hasFlag(args, "--only")) options.only = {"render"};
     }
     auto wanted = [&](const std::string& suite) { return options.only.empty() || std::find(options.only.begin(), options.only.end(), suite) != options.only.end(); };
     for (const FlagSuites& entry : kFlagSuites)
@@ -442,6 +522,11 @@ int runBench(const Args& args)
             require(std::any_of(entry.suites.begin(), entry.suites.end(), wanted),
                     concat(entry.flag, ": used by the ", joined(entry.suites, " and "), entry.suites.size() == 1 ? " suite" : " suites",
                            " only, which --only leaves out"));
+    // With a scene the render suite takes its world and camera from the file.
+    if (scene) {
+        require(!hasFlag(args, "--camera") || wanted("entities"), "--camera: the scene file sets the render suite's camera");
+        require(!hasFlag(args, "--world") || wanted("entities") || wanted("edit"), "--world: the scene file sets the render suite's world");
+    }
 
     std::vector<BenchRow> rows;
     std::string device = "cpu";
@@ -456,7 +541,7 @@ int runBench(const Args& args)
         }
         return *context;
     };
-    if (wanted("render")) benchRender(gpuContext(), options, frames, rows);
+    if (wanted("render")) benchRender(gpuContext(), options, scene ? &*scene : nullptr, frames, rows);
     if (wanted("entities")) benchEntities(gpuContext(), options, frames, rows);
     if (wanted("edit")) benchEdit(gpuContext(), options, rows);
     if (wanted("import")) benchImport(options, rows);

@@ -145,19 +145,6 @@ Context::Context(const ContextDesc& desc)
     vkGetPhysicalDeviceFeatures(physicalDevice_, &supported);
     VkPhysicalDeviceFeatures features{};
     features.shaderInt64 = supported.shaderInt64;
-    // 64-bit buffer atomics (the surface splat's sorted bins) where the device has them; the
-    // Vulkan 1.2 feature struct only for a device of 1.2 or later.
-    bool vulkan12 = properties_.apiVersion >= VK_API_VERSION_1_2;
-    VkPhysicalDeviceVulkan12Features supported12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-    if (vulkan12) {
-        VkPhysicalDeviceFeatures2 supported2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-        supported2.pNext = &supported12;
-        vkGetPhysicalDeviceFeatures2(physicalDevice_, &supported2);
-    }
-    VkPhysicalDeviceVulkan12Features features12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-    bufferInt64Atomics_ = vulkan12 && supported.shaderInt64 && supported12.shaderBufferInt64Atomics;
-    features12.shaderBufferInt64Atomics = bufferInt64Atomics_ ? VK_TRUE : VK_FALSE;
-
     std::vector<const char*> deviceExtensions = desc.deviceExtensions;
     VkPhysicalDevicePipelineExecutablePropertiesFeaturesKHR executableFeatures{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PIPELINE_EXECUTABLE_PROPERTIES_FEATURES_KHR};
@@ -177,8 +164,7 @@ Context::Context(const ContextDesc& desc)
     }
 
     VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    if (pipelineStatistics_) features12.pNext = &executableFeatures;
-    deviceInfo.pNext = vulkan12 ? static_cast<const void*>(&features12) : pipelineStatistics_ ? &executableFeatures : nullptr;
+    deviceInfo.pNext = pipelineStatistics_ ? &executableFeatures : nullptr;
     deviceInfo.queueCreateInfoCount = 1;
     deviceInfo.pQueueCreateInfos = &queueInfo;
     deviceInfo.enabledExtensionCount = uint32_t(deviceExtensions.size());

@@ -46,8 +46,6 @@ public:
     std::string deviceName() const { return properties_.deviceName; }
     bool validationEnabled() const { return validation_; }
     bool pipelineStatisticsEnabled() const { return pipelineStatistics_; }
-    // Whether shaders may use 64-bit integer atomics on storage buffers (shaderBufferInt64Atomics).
-    bool bufferInt64Atomics() const { return bufferInt64Atomics_; }
 
     // Validation messages (warnings and errors) seen since creation or the last clear.
     uint32_t validationMessageCount() const { return validationCount_.load(); }
@@ -67,7 +65,6 @@ public:
 private:
     bool validation_ = false;
     bool pipelineStatistics_ = false;
-    bool bufferInt64Atomics_ = false;
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
     VkPhysicalDevice physicalDevice_ = VK_NULL_HANDLE;

@@ -26,8 +26,6 @@ VkDeviceMemory allocateMemory(Context& context, VkMemoryRequirements req, VkMemo
 
 template <typename T> void moveFrom(T& self, T& other) { std::swap(self, other); }
 
-bool isDepthFormat(VkFormat format) { return format == VK_FORMAT_D32_SFLOAT; }
-
 VkShaderModule createShaderModule(Context& context, std::span<const uint32_t> spirv)
 {
     VkShaderModuleCreateInfo moduleInfo{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
@@ -129,7 +127,7 @@ void Buffer::download(void* data, VkDeviceSize bytes, VkDeviceSize offset) const
 namespace {
 // Copies want transfer-optimal layouts (the validation layer's performance check says so); the
 // image returns to GENERAL, where every compute pass uses it.
-void transition(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to, VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT)
+void transition(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to)
 {
     VkImageMemoryBarrier barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
     barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
@@ -139,7 +137,7 @@ void transition(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageL
     barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     barrier.image = image;
-    barrier.subresourceRange = {aspect, 0, 1, 0, 1};
+    barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr, 0, nullptr, 1, &barrier);
 }
 
@@ -180,8 +178,7 @@ Image::Image(Context& context, const ImageDesc& desc) : context_(&context), exte
     viewInfo.image = image_;
     viewInfo.viewType = desc.type == VK_IMAGE_TYPE_3D ? VK_IMAGE_VIEW_TYPE_3D : VK_IMAGE_VIEW_TYPE_2D;
     viewInfo.format = desc.format;
-    VkImageAspectFlags aspect = isDepthFormat(desc.format) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
-    viewInfo.subresourceRange = {aspect, 0, 1, 0, 1};
+    viewInfo.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     check(vkCreateImageView(context.device(), &viewInfo, nullptr, &view_), "vkCreateImageView");
 
     context.submitAndWait([&](VkCommandBuffer cmd) {
@@ -193,18 +190,13 @@ Image::Image(Context& context, const ImageDesc& desc) : context_(&context), exte
         barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
         barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
         barrier.image = image_;
-        barrier.subresourceRange = {aspect, 0, 1, 0, 1};
+        barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr, 0,
                              nullptr, 1, &barrier);
-        VkImageSubresourceRange range{aspect, 0, 1, 0, 1};
-        if (aspect == VK_IMAGE_ASPECT_DEPTH_BIT) {
-            VkClearDepthStencilValue zero{};
-            vkCmdClearDepthStencilImage(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &range);
-        } else {
-            VkClearColorValue zero{};
-            vkCmdClearColorImage(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &range);
-        }
-        transition(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL, aspect);
+        VkClearColorValue zero{};
+        VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+        vkCmdClearColorImage(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &range);
+        transition(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
     });
 }
 
@@ -391,166 +383,6 @@ void ComputePipeline::pushConstants(VkCommandBuffer cmd, const void* data, uint3
 
 // ---------------------------------------------------------------- DescriptorSet
 
-// ---------------------------------------------------------------- DepthPipeline
-
-DepthPipeline::DepthPipeline(Context& context, const DepthPipelineDesc& desc)
-    : Pipeline(context, desc.bindings, VK_SHADER_STAGE_VERTEX_BIT, desc.pushConstantBytes)
-{
-
-    // The attachment stays in GENERAL (Image's rule); the dependencies order the clear after the
-    // last compute pass that read the depth and the compute passes after it behind the draws.
-    VkAttachmentDescription attachment{};
-    attachment.format = VK_FORMAT_D32_SFLOAT;
-    attachment.samples = VK_SAMPLE_COUNT_1_BIT;
-    attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    attachment.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    attachment.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    attachment.initialLayout = VK_IMAGE_LAYOUT_GENERAL;
-    attachment.finalLayout = VK_IMAGE_LAYOUT_GENERAL;
-    VkAttachmentReference depthRef{0, VK_IMAGE_LAYOUT_GENERAL};
-    VkSubpassDescription subpass{};
-    subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    subpass.pDepthStencilAttachment = &depthRef;
-    const VkPipelineStageFlags fragmentTests = VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-    const VkAccessFlags depthAccess = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-    VkSubpassDependency dependencies[2] = {
-        {VK_SUBPASS_EXTERNAL, 0, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, fragmentTests, 0, depthAccess, 0},
-        {0, VK_SUBPASS_EXTERNAL, fragmentTests, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, 0},
-    };
-    VkRenderPassCreateInfo passInfo{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    passInfo.attachmentCount = 1;
-    passInfo.pAttachments = &attachment;
-    passInfo.subpassCount = 1;
-    passInfo.pSubpasses = &subpass;
-    passInfo.dependencyCount = 2;
-    passInfo.pDependencies = dependencies;
-    check(vkCreateRenderPass(context.device(), &passInfo, nullptr, &renderPass_), "vkCreateRenderPass");
-
-    VkShaderModule module = createShaderModule(context, desc.vertexSpirv);
-    VkPipelineShaderStageCreateInfo stage{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-    stage.stage = VK_SHADER_STAGE_VERTEX_BIT;
-    stage.module = module;
-    stage.pName = "main";
-    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    viewport.viewportCount = 1;
-    viewport.scissorCount = 1;
-    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    raster.polygonMode = VK_POLYGON_MODE_FILL;
-    raster.cullMode = VK_CULL_MODE_NONE;
-    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-    raster.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    depth.depthTestEnable = VK_TRUE;
-    depth.depthWriteEnable = VK_TRUE;
-    depth.depthCompareOp = desc.depthCompare;
-    VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    const VkDynamicState dynamicStates[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dynamic.dynamicStateCount = 2;
-    dynamic.pDynamicStates = dynamicStates;
-    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-    info.stageCount = 1;
-    info.pStages = &stage;
-    info.pVertexInputState = &vertexInput;
-    info.pInputAssemblyState = &assembly;
-    info.pViewportState = &viewport;
-    info.pRasterizationState = &raster;
-    info.pMultisampleState = &multisample;
-    info.pDepthStencilState = &depth;
-    info.pColorBlendState = &blend;
-    info.pDynamicState = &dynamic;
-    info.layout = layout_;
-    info.renderPass = renderPass_;
-    VkResult r = vkCreateGraphicsPipelines(context.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline_);
-    vkDestroyShaderModule(context.device(), module, nullptr);
-    check(r, desc.name);
-}
-
-// The render pass is this kind's own; the base destroys the rest (a pipeline may outlive the render
-// pass it was made with).
-DepthPipeline::~DepthPipeline() { destroyRenderPass(); }
-DepthPipeline::DepthPipeline(DepthPipeline&& other) noexcept { *this = std::move(other); }
-DepthPipeline& DepthPipeline::operator=(DepthPipeline&& other) noexcept
-{
-    if (this != &other) {
-        destroyRenderPass();
-        std::swap(renderPass_, other.renderPass_);
-        Pipeline::operator=(std::move(other));
-    }
-    return *this;
-}
-
-void DepthPipeline::destroyRenderPass()
-{
-    if (context_ && renderPass_) vkDestroyRenderPass(context_->device(), renderPass_, nullptr);
-    renderPass_ = VK_NULL_HANDLE;
-}
-
-void DepthPipeline::begin(VkCommandBuffer cmd, const DepthTarget& target, float clearDepth, VkDescriptorSet set) const
-{
-    VkExtent2D extent = target.extent();
-    VkClearValue clear{};
-    clear.depthStencil.depth = clearDepth;
-    VkRenderPassBeginInfo beginInfo{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-    beginInfo.renderPass = renderPass_;
-    beginInfo.framebuffer = target.handle();
-    beginInfo.renderArea = {{0, 0}, extent};
-    beginInfo.clearValueCount = 1;
-    beginInfo.pClearValues = &clear;
-    vkCmdBeginRenderPass(cmd, &beginInfo, VK_SUBPASS_CONTENTS_INLINE);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set, 0, nullptr);
-    VkViewport viewport{0.0f, 0.0f, float(extent.width), float(extent.height), 0.0f, 1.0f};
-    VkRect2D scissor{{0, 0}, extent};
-    vkCmdSetViewport(cmd, 0, 1, &viewport);
-    vkCmdSetScissor(cmd, 0, 1, &scissor);
-}
-
-// ---------------------------------------------------------------- DepthTarget
-
-DepthTarget::DepthTarget(Context& context, const DepthPipeline& pipeline, const Image& depth)
-    : context_(&context), extent_{depth.extent().width, depth.extent().height}
-{
-    require(isDepthFormat(depth.format()), "GPU: a depth target needs a VK_FORMAT_D32_SFLOAT image");
-    VkImageView view = depth.view();
-    VkFramebufferCreateInfo info{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    info.renderPass = pipeline.renderPass();
-    info.attachmentCount = 1;
-    info.pAttachments = &view;
-    info.width = extent_.width;
-    info.height = extent_.height;
-    info.layers = 1;
-    check(vkCreateFramebuffer(context.device(), &info, nullptr, &framebuffer_), "vkCreateFramebuffer");
-}
-
-DepthTarget::~DepthTarget() { destroy(); }
-DepthTarget::DepthTarget(DepthTarget&& other) noexcept { *this = std::move(other); }
-DepthTarget& DepthTarget::operator=(DepthTarget&& other) noexcept
-{
-    if (this != &other) {
-        destroy();
-        std::swap(context_, other.context_);
-        std::swap(framebuffer_, other.framebuffer_);
-        std::swap(extent_, other.extent_);
-    }
-    return *this;
-}
-
-void DepthTarget::destroy()
-{
-    if (context_ && framebuffer_) vkDestroyFramebuffer(context_->device(), framebuffer_, nullptr);
-    framebuffer_ = VK_NULL_HANDLE;
-    context_ = nullptr;
-}
-
-// ---------------------------------------------------------------- DescriptorSet
-
 DescriptorSet::DescriptorSet(Context& context, const Pipeline& pipeline) : context_(&context), types_(pipeline.bindings())
 {
     VkDescriptorSetLayout layout = pipeline.setLayout();
@@ -676,8 +508,8 @@ void indirectBarrier(VkCommandBuffer cmd)
     barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
     barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, 0, 1, &barrier, 0,
-                         nullptr, 0, nullptr);
+                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, 0, 1, &barrier, 0, nullptr, 0,
+                         nullptr);
 }
 
 } // namespace voxel::gpu

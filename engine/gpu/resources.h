@@ -1,6 +1,5 @@
 // RAII GPU resources made from small create-info structs with defaults: buffers, images, compute
-// pipelines and one depth-only graphics pipeline kind (with their descriptor layouts), descriptor sets
-// and timestamp queries. One memory allocation per resource: the engine holds a handful of large
+// pipelines (with their descriptor layouts), descriptor sets and timestamp queries. One memory allocation per resource: the engine holds a handful of large
 // resources, so a sub-allocator would not pay for itself yet.
 #pragma once
 #include <cstdint>
@@ -63,9 +62,7 @@ struct ImageDesc {
     const char* name = "image";
 };
 
-// Images live in VK_IMAGE_LAYOUT_GENERAL for their whole life, depth images (VK_FORMAT_D32_SFLOAT)
-// too: every pass here is compute or a copy, but for the depth-only draws of DepthPipeline, whose
-// render pass keeps its attachment in that layout.
+// Images live in VK_IMAGE_LAYOUT_GENERAL for their whole life: every pass here is compute or a copy.
 class Image {
 public:
     Image() = default;
@@ -104,8 +101,8 @@ struct PipelineDesc {
     std::vector<uint32_t> specialization; // value of specialization constant i (constant_id = i)
 };
 
-// What both pipeline kinds here own: the pipeline, its layout of one descriptor set (binding i has
-// type bindings()[i]) and a push constant range, and the set layout DescriptorSet allocates from.
+// What a pipeline owns: the pipeline, its layout of one descriptor set (binding i has type
+// bindings()[i]) and a push constant range, and the set layout DescriptorSet allocates from.
 class Pipeline {
 public:
     VkPipeline handle() const { return pipeline_; }
@@ -116,7 +113,7 @@ public:
 protected:
     Pipeline() = default;
     // The set layout and the pipeline layout, every binding and the push constants seen by `stage`;
-    // the derived kind makes pipeline_.
+    // the derived class makes pipeline_.
     Pipeline(Context& context, const std::vector<VkDescriptorType>& bindings, VkShaderStageFlags stage, uint32_t pushConstantBytes);
     ~Pipeline();
     Pipeline(Pipeline&& other) noexcept;
@@ -142,57 +139,6 @@ public:
     // The driver's statistics of the compiled shader ("name = value; ..."), empty unless the context
     // has pipeline statistics on.
     std::string statistics() const;
-};
-
-class DepthTarget;
-
-// A depth-only graphics pipeline: a vertex shader that pulls its vertices from buffers (no vertex
-// input), no fragment shader and no colour, the depth tested and written; with the one-subpass render
-// pass it draws in, over a depth attachment kept in VK_IMAGE_LAYOUT_GENERAL.
-struct DepthPipelineDesc {
-    std::span<const uint32_t> vertexSpirv;
-    std::vector<VkDescriptorType> bindings; // binding i has type bindings[i], seen by the vertex shader
-    uint32_t pushConstantBytes = 0;
-    VkCompareOp depthCompare = VK_COMPARE_OP_GREATER; // reversed depth: nearer is larger
-    const char* name = "depth pipeline";
-};
-
-class DepthPipeline : public Pipeline {
-public:
-    DepthPipeline() = default;
-    DepthPipeline(Context& context, const DepthPipelineDesc& desc);
-    ~DepthPipeline();
-    DepthPipeline(DepthPipeline&& other) noexcept;
-    DepthPipeline& operator=(DepthPipeline&& other) noexcept;
-
-    VkRenderPass renderPass() const { return renderPass_; }
-
-    // Begins the render pass over `target` (made for this pipeline), clears the depth to `clearDepth`,
-    // binds the pipeline, the set and a viewport over the whole target.
-    void begin(VkCommandBuffer cmd, const DepthTarget& target, float clearDepth, VkDescriptorSet set) const;
-
-private:
-    void destroyRenderPass();
-    VkRenderPass renderPass_ = VK_NULL_HANDLE;
-};
-
-// A depth image as the attachment of a DepthPipeline's render pass.
-class DepthTarget {
-public:
-    DepthTarget() = default;
-    DepthTarget(Context& context, const DepthPipeline& pipeline, const Image& depth);
-    ~DepthTarget();
-    DepthTarget(DepthTarget&& other) noexcept;
-    DepthTarget& operator=(DepthTarget&& other) noexcept;
-
-    VkFramebuffer handle() const { return framebuffer_; }
-    VkExtent2D extent() const { return extent_; }
-
-private:
-    void destroy();
-    Context* context_ = nullptr;
-    VkFramebuffer framebuffer_ = VK_NULL_HANDLE;
-    VkExtent2D extent_{};
 };
 
 // One descriptor set with its own small pool, matching a pipeline's bindings.
@@ -242,7 +188,7 @@ private:
 // A full compute->compute/transfer memory barrier: the passes here are few and large, so precise
 // per-resource barriers buy nothing measurable.
 void computeBarrier(VkCommandBuffer cmd);
-// Compute/transfer writes -> compute and vertex shader reads, indirect dispatch and draw arguments.
+// Compute/transfer writes -> compute shader reads and indirect dispatch arguments.
 void indirectBarrier(VkCommandBuffer cmd);
 
 } // namespace voxel::gpu

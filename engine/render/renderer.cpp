@@ -1,4 +1,4 @@
-// Renderer: pipelines, per-frame parameters and readbacks.
+// Renderer: the measured render policy, pipelines, per-frame parameters and readbacks.
 #include "render/renderer.h"
 
 #include <algorithm>
@@ -13,43 +13,32 @@
 #include "shaders/raycast_comp.h"
 #include "shaders/sun_entities_comp.h"
 #include "shaders/sun_map_comp.h"
-#include "shaders/surface_raster_vert.h"
 #include "shaders/surface_splat_comp.h"
+#include "raycast_bindings.h"
 
 namespace voxel {
 namespace {
 
-// Image sizes from which GPUs run a start pass (see record()): the beam pass for frames with entities
-// (their tile lists), the surface splat for all others.
+// Image sizes from which GPUs run a start pass (defaultRenderPolicy): the beam pass for frames with
+// entities (their tile lists), the surface splat for all others; the world walk's lazy climbs.
 constexpr size_t kBeamMinimumGpuPixels = 500'000;
 constexpr size_t kSplatMinimumGpuPixels = 1'500'000;
-// Image size from which GPUs take the world walk's lazy climbs (world_traversal.glsl). Measured on an
-// H100 (thesis world, primary rays): 3840x2160 0.544 against 0.617 ms, 1920x1088 0.247 against
-// 0.267, but with them at every size 1088x720 0.204 against 0.198 and 720x416 0.159 against 0.147,
-// where the frame is a wave or two of workgroups and the climbs' extra loads show.
 constexpr size_t kLazyClimbMinimumGpuPixels = 1'500'000;
-// Listed words the surface splat keeps surface boxes for (voxel_types.h): a quarter of the world's
-// words, at least this many (all of a world up to 256^3 voxels). The thesis scene lists 4,790 of
-// 32,768; a word past them splats its occupied cells whole, a looser bound but a correct one.
+// Entity count up to which GPUs defer mirror rays to a pass of their own.
+constexpr int kDeferMirrorsMaximumEntities = 4096;
+// Listed words the surface splat keeps surface boxes for by default (voxel_types.h): a quarter of the
+// world's words, at least this many. The thesis scene lists 4,790 of 32,768; a word past them splats
+// its occupied cells whole, a looser bound but a correct one.
 constexpr size_t kSplatBoxWordsAtLeast = 4096;
-// Entity count up to which GPUs defer mirror rays to a pass of their own (see deferMirrors).
-constexpr uint32_t kDeferMirrorsMaximumEntities = 4096;
 
 gpu::PipelineDesc raycastDesc(std::vector<uint32_t> specialization)
 {
-    gpu::PipelineDesc desc{spirv_raycast,
-                           {VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE,
-                            VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                           0,
-                           "raycast",
-                           std::move(specialization)};
-    return desc;
+    std::vector<VkDescriptorType> bindings(RAYCAST_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+    bindings[RAYCAST_BINDING_VOLUME] = VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE;
+    bindings[RAYCAST_BINDING_VOLUME_STORAGE] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    bindings[RAYCAST_BINDING_COLOR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    bindings[RAYCAST_BINDING_PARAMS] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    return {spirv_raycast, std::move(bindings), 0, "raycast", std::move(specialization)};
 }
 
 // Level table of the beam pass's bit pyramid: every occupancy level padded by one cell on each side.
@@ -123,121 +112,93 @@ SunMapFrame sunMapFrame(glm::ivec3 size, glm::vec3 sunDirection, float texel)
     return frame;
 }
 
-StartPasses chooseStartPasses(bool cpuDevice, size_t pixels, bool entities, int forcedSplat, bool tileQueue)
+RenderPolicy defaultRenderPolicy(bool cpuDevice, int width, int height)
 {
-    // A start pass costs a GPU a fixed 0.03-0.05 ms plus its work. On an H100 (thesis scene, primary
-    // rays, frame times with the pass) the splat paid at 1920x1088 (0.216 against 0.280 ms without a
-    // start pass, the beam pass 0.243) and 4K (0.488 against 0.843, beam 0.522) but not at 1088x720
-    // (0.195 against 0.181, beam 0.187) or 720x416 (0.161 against 0.128). lavapipe pays for work, not
-    // latency, and gains from the beam pass at every size. The splat bounds every tile's start; the
-    // beam pass then runs only for the entity lists and the tile queue.
+    const size_t pixels = size_t(width) * size_t(height);
+    RenderPolicy p; // lavapipe's choices
+    if (cpuDevice) return p;
+    p.surfaceSplat = pixels >= kSplatMinimumGpuPixels;
+    p.beamPass = false;
+    p.entityBeamPass = pixels >= kBeamMinimumGpuPixels;
+    p.tileQueue = false;
+    p.beamTileScale = std::max(1, (height + 540) / 1080);
+    p.beamProof = defaultBeamProof(false, p.beamTileScale);
+    p.sharedLevelTable = true;
+    p.storageVoxelReads = false;
+    p.predicatedWorldWalk = true;
+    p.lazyClimbs = pixels >= kLazyClimbMinimumGpuPixels;
+    p.laneBlocks = false;
+    p.deferMirrorsMaxEntities = kDeferMirrorsMaximumEntities;
+    return p;
+}
+
+BeamProof defaultBeamProof(bool cpuDevice, int beamTileScale)
+{
+    if (cpuDevice) return {16, 0, 1};
+    return {0, beamTileScale >= 2 ? 1 : 0, 8};
+}
+
+bool cpuDevicePolicy(const gpu::Context& context)
+{
+    return context.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU && !envFlag("VOXEL_GPU_POLICY");
+}
+
+RenderPolicy defaultRenderPolicy(const gpu::Context& context, int width, int height)
+{
+    return defaultRenderPolicy(cpuDevicePolicy(context), width, height);
+}
+
+StartPasses startPasses(const RenderPolicy& policy, bool entities)
+{
+    // The splat bounds every tile's start; the beam pass then runs only for the entity lists and the
+    // tile queue, and where both run a ray starts at the later of their bounds.
     StartPasses passes;
-    passes.splat = forcedSplat >= 0 ? forcedSplat != 0 : !cpuDevice && pixels >= kSplatMinimumGpuPixels;
-    bool gpuChoosesNone = forcedSplat < 0 && !entities && pixels < kSplatMinimumGpuPixels;
-    passes.beam = (!passes.splat || entities || tileQueue) && (cpuDevice || (pixels >= kBeamMinimumGpuPixels && !gpuChoosesNone));
+    passes.splat = policy.surfaceSplat;
+    passes.beam = entities ? policy.entityBeamPass : policy.beamPass && (!policy.surfaceSplat || policy.tileQueue);
     return passes;
 }
 
-int Renderer::beamTileScale() const
+bool defersMirrors(const RenderPolicy& policy, int bounces, uint32_t entityCount)
 {
-    // A beam tile holds the rays of a cone; the pass's cost goes with the number of tiles, the start it
-    // proves with the cone's width in voxels. So on a GPU a beam tile spans about the angle of eight
-    // pixels at 1080 rows: one raycast tile there, 2x2 at 3840x2160 (H200: 0.70 against 0.80 ms at
-    // 4K, 0.36 against 0.33 ms at 1920x1088). lavapipe pays for the pixels' iterations instead.
-    if (beamTileScaleSetting_ > 0) return beamTileScaleSetting_;
-    if (onCpuDevice()) return 1;
-    return std::max(1, (height_ + 540) / 1080);
-}
-
-void Renderer::setSunMapTexel(float texel)
-{
-    require(texel == 0.0f || (texel >= 0.5f && texel <= 64.0f), "render: sun map texel must be 0 (off) or 0.5..64 voxels");
-    sunMapTexel_ = texel;
-    sets_.clear(); // their maps are sized by the texel edge; rebuilt on the next frame
-}
-
-void Renderer::setEntitiesFirst(bool first) { entitiesFirst_ = first ? 1 : 0; }
-
-void Renderer::setPredicatedWorldWalk(bool predicated) { predicatedWorldWalk_ = predicated ? 1 : 0; }
-
-void Renderer::setLazyClimbs(bool lazy) { lazyClimbs_ = lazy ? 1 : 0; }
-
-void Renderer::setLaneBlocks(bool blocks) { laneBlocks_ = blocks ? 1 : 0; }
-
-void Renderer::setSingleTraceSite(bool single) { singleTraceSite_ = single ? 1 : 0; }
-
-void Renderer::setDeferredMirrors(bool deferred) { deferredMirrors_ = deferred ? 1 : 0; }
-
-bool Renderer::deferMirrors(int bounces, uint32_t entityCount) const
-{
-    if (bounces <= 0) return false;
-    if (deferredMirrors_ >= 0) return deferredMirrors_ != 0;
-    // Measured (H200, thesis world, 4K, shadows and a reflection): with 10 / 100 / 1,000 rotated
-    // entities 1.62 / 2.00 / 2.94 ms deferred against 1.95 / 2.60 / 3.72 in one pass, since primary and
-    // shadow rays run with the registers of a frame without mirrors (80 against 125). The world
-    // alone loses (1.30 against 1.24 ms; the mirror pass's long walks over the pool end the frame
-    // alone), and so do 10,000 entities (8.72 against 8.16). lavapipe: not measured, one pass.
-    return !onCpuDevice() && entityCount > 0 && entityCount <= kDeferMirrorsMaximumEntities;
-}
-
-void Renderer::setBeamTileScale(int scale)
-{
-    require(scale >= 0 && scale <= 16, "render: beam tile scale must be 0..16");
-    beamTileScaleSetting_ = scale;
-    // The GPUs' stretch round follows the scale (a rebuild only where it changes).
-    if (!beamProofSet_ && defaultBeamProof() != beamProof_) buildBeamPipelines(defaultBeamProof());
-}
-
-Renderer::BeamProof Renderer::defaultBeamProof() const
-{
-    // The beam pass's time is its longest walk on a GPU, so there eight invocations share a tile, the
-    // walk stops at the first set level-0 cell, and where a beam tile spans 2x2 raycast tiles one round
-    // of eight 4-voxel stretches is proven at once after it (H100, 4K primary rays: 0.530 against
-    // 0.542 ms; at 1920x1088, with 1x1 beam tiles, two rounds lost: 0.251 against 0.249). lavapipe
-    // pays for the total work instead: one invocation per tile, proving up to 16 more cells in its walk.
-    if (onCpuDevice()) return {16, 0, 1};
-    return {0, beamTileScale() >= 2 ? 1 : 0, 8};
+    return bounces > 0 && int64_t(entityCount) >= policy.deferMirrorsMinEntities && int64_t(entityCount) <= policy.deferMirrorsMaxEntities;
 }
 
 gpu::ComputePipeline& Renderer::raycastVariant(int flags, int bounces, bool entities, RaycastPass pass, TileSource tiles)
 {
-    bool predicated = predicatedWorldWalk_ >= 0 ? predicatedWorldWalk_ != 0 : !onCpuDevice();
-    // Frames with entities and mirror bounces trace every ray through one traceScene call (raycast.comp).
-    // Primary rays take their tile's entities before the world in the unrolled loop only (H100, 1,000
-    // entities at 4K: shadows 2.82 ms with them first against 3.02 after the world; with a reflection,
-    // through the one call site, 4.93 against 4.23). Measured again with the tile lists' entry bounds
-    // (H100, 4K, shadows and a reflection, 1,000 entities): one call site 3.67 ms, with entities first
-    // 3.72, the unrolled loop 3.89; 10 and 100 entities favour the unrolled loop (1.81 against 1.90 ms,
-    // 2.40 against 2.55), 1,000 the one call site.
-    bool singleTraceSite = entities && bounces > 0 && pass == RaycastPass::Whole && (singleTraceSite_ < 0 || singleTraceSite_ != 0);
-    bool entitiesFirst = entitiesFirst_ >= 0 ? entitiesFirst_ != 0 : !singleTraceSite;
-    bool lazyClimbs = predicated && (lazyClimbs_ >= 0 ? lazyClimbs_ != 0 : !onCpuDevice() && size_t(width_) * size_t(height_) >= kLazyClimbMinimumGpuPixels);
-    // lavapipe runs a tile's invocations as SIMD vectors of eight (raycast.comp): 2x4 blocks take 7%
-    // off its 640x360 primary frame (thesis scene 128^3, frames of both interleaved: median 30.9
-    // against 33.1 ms on a busy VM).
-    bool laneBlocks = laneBlocks_ >= 0 ? laneBlocks_ != 0 : onCpuDevice();
-    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(predicated) << 17 | uint32_t(entitiesFirst) << 18 |
-                   uint32_t(singleTraceSite) << 19 | uint32_t(pass) << 20 | uint32_t(lazyClimbs) << 22 | uint32_t(laneBlocks) << 23 |
-                   uint32_t(tiles) << 24 | splatForm() << 26;
+    uint32_t key = uint32_t(flags) | uint32_t(bounces) << 8 | uint32_t(entities) << 16 | uint32_t(pass) << 17 | uint32_t(tiles) << 19;
     for (auto& v : variants_)
         if (v.key == key) return v.pipeline;
+    const RenderPolicy& p = policy_;
+    bool singleTraceSite = p.singleTraceSite && entities && bounces > 0 && pass == RaycastPass::Whole;
+    bool entitiesFirst = singleTraceSite ? p.entitiesFirstAtSingleTraceSite : p.entitiesFirst;
     // Same descriptor layout as raycast_, so the descriptor sets made for raycast_ fit every variant.
-    // Per-device choices measured in docs/benchmarks.md (see raycast.comp).
-    uint32_t gpuDevice = onCpuDevice() ? 0u : 1u;
-    variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, gpuDevice,
-                                                                          1u - gpuDevice, predicated ? 1u : 0u, singleTraceSite ? 1u : 0u,
-                                                                          entitiesFirst ? 1u : 0u, pass == RaycastPass::DeferMirrors ? 1u : 0u,
-                                                                          pass == RaycastPass::Mirrors ? 1u : 0u, lazyClimbs ? 1u : 0u,
-                                                                          laneBlocks ? 1u : 0u, uint32_t(tiles), splatForm()}))});
+    // The constants in raycast.comp's order (constant_id = index).
+    variants_.push_back({key, gpu::ComputePipeline(context_, raycastDesc({uint32_t(flags), uint32_t(bounces), entities ? 1u : 0u, p.sharedLevelTable ? 1u : 0u,
+                                                                          p.storageVoxelReads ? 1u : 0u, p.predicatedWorldWalk ? 1u : 0u,
+                                                                          singleTraceSite ? 1u : 0u, entitiesFirst ? 1u : 0u,
+                                                                          pass == RaycastPass::DeferMirrors ? 1u : 0u, pass == RaycastPass::Mirrors ? 1u : 0u,
+                                                                          p.predicatedWorldWalk && p.lazyClimbs ? 1u : 0u, p.laneBlocks ? 1u : 0u,
+                                                                          uint32_t(tiles)}))});
     return variants_.back().pipeline;
 }
 
 Renderer::Renderer(gpu::Context& context, int width, int height)
-    : context_(context), width_(width), height_(height), timestamps_(context, 7)
+    : Renderer(context, width, height, defaultRenderPolicy(context, width, height))
 {
-    cpuDevice_ = context.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU && !envFlag("VOXEL_GPU_POLICY");
+}
+
+Renderer::Renderer(gpu::Context& context, int width, int height, const RenderPolicy& policy)
+    : context_(context), width_(width), height_(height), policy_(policy), timestamps_(context, 7)
+{
     require(width > 0 && height > 0 && width <= 16384 && height <= 16384,
             concat("render: image size ", width, "x", height, " out of range 1..16384"));
+    const BeamProof& proof = policy.beamProof;
+    require(proof.refineCells >= 0 && proof.stretchRounds >= 0, "render: beam proof counts must be >= 0");
+    require(proof.segments >= 1 && proof.segments <= 64 && (proof.segments & (proof.segments - 1)) == 0,
+            "render: beam segments must be a power of two in 1..64");
+    require(policy.beamTileScale >= 1 && policy.beamTileScale <= 16, "render: beam tile scale must be 1..16");
+    require(policy.sunMapTexel == 0.0f || (policy.sunMapTexel >= 0.5f && policy.sunMapTexel <= 64.0f),
+            "render: sun map texel must be 0 (off) or 0.5..64 voxels");
     gpu::ImageDesc colorDesc;
     colorDesc.extent = {uint32_t(width), uint32_t(height), 1};
     colorDesc.name = "colour image";
@@ -257,7 +218,17 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
                                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                                                  VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                              gpu::MemoryUsage::DeviceLocal, "tile queue"});
-    buildBeamPipelines(defaultBeamProof());
+    for (uint32_t collect : {0u, 1u})
+        beam_[collect] = gpu::ComputePipeline(context, {spirv_beam,
+                                                        {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                                        0,
+                                                        "beam",
+                                                        {collect, uint32_t(proof.segments), uint32_t(proof.refineCells),
+                                                         uint32_t(proof.stretchRounds), policy.tileQueue ? 1u : 0u}});
 
     // The surface splat's tile pyramid: each level's tiles twice as wide and high as the last's, up to
     // the first level with at most SPLAT_LEVEL_SPAN tiles a side (voxel_types.h).
@@ -272,7 +243,9 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
         if (dims.x <= SPLAT_LEVEL_SPAN && dims.y <= SPLAT_LEVEL_SPAN) break;
     }
     splatNearEnd_ = splatTiles;
-    makeTileStarts();
+    // The pyramid, then the near end and the levels written.
+    tileStarts_ = gpu::Buffer(context, {(size_t(splatNearEnd_) + 2) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                        gpu::MemoryUsage::DeviceLocal, "surface splat tile starts"});
     // The splat's three forms (surface_splat.comp's kMode) share one set layout, so one set serves all.
     auto splatDesc = [](uint32_t mode, const char* name) {
         return gpu::PipelineDesc{spirv_surface_splat,
@@ -285,12 +258,6 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     splatList_ = gpu::ComputePipeline(context, splatDesc(0, "surface splat word list"));
     splat_ = gpu::ComputePipeline(context, splatDesc(1, "surface splat"));
     splatNear_ = gpu::ComputePipeline(context, splatDesc(2, "surface splat near the camera"));
-    // The raycast's binding of the raster's depth, a texel until setSurfaceRaster(true) makes the image.
-    gpu::ImageDesc noDepthDesc;
-    noDepthDesc.format = VK_FORMAT_D32_SFLOAT;
-    noDepthDesc.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-    noDepthDesc.name = "no surface raster depth";
-    splatDepth_ = gpu::Image(context, noDepthDesc);
 
     beamOccupancy_ = gpu::ComputePipeline(context, beamPyramidDesc(0));
     beamDilation_ = gpu::ComputePipeline(context, beamPyramidDesc(1));
@@ -304,81 +271,6 @@ Renderer::Renderer(gpu::Context& context, int width, int height)
     median_ = gpu::ComputePipeline(context, {spirv_median, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}, 0, "median"});
     medianSet_ = gpu::DescriptorSet(context, median_);
     medianSet_.bind(0, color_).bind(1, filtered_);
-}
-
-void Renderer::setSurfaceSplat(bool splat) { surfaceSplat_ = splat ? 1 : 0; }
-
-void Renderer::makeTileStarts()
-{
-    // The pyramid, the near end, then from the next even index the level-0 tiles' bins (voxel_types.h).
-    size_t binTiles = size_t(splatLevels_[0].x) * size_t(splatLevels_[0].y);
-    tileStarts_ = gpu::Buffer(context_, {(splatBinsFirst() + binTiles * size_t(2 * splatBinCapacity_)) * sizeof(uint32_t),
-                                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryUsage::DeviceLocal,
-                                         "surface splat tile starts"});
-    for (auto& bound : sets_) {
-        bound.set.bind(19, tileStarts_);
-        bound.splatSet.bind(2, tileStarts_);
-    }
-}
-
-void Renderer::setSplatBins(int capacity)
-{
-    require(capacity >= 0 && capacity <= SPLAT_MAX_BIN_CAPACITY, concat("render: splat bin capacity ", capacity, " is not in 0..", SPLAT_MAX_BIN_CAPACITY));
-    if (capacity == splatBinCapacity_) return;
-    splatBinCapacity_ = capacity;
-    makeTileStarts();
-}
-
-void Renderer::setSurfaceRaster(bool raster)
-{
-    surfaceRaster_ = raster;
-    if (!raster || splatDepthTarget_.handle() != VK_NULL_HANDLE) return;
-    // The depth image (4 bytes a pixel) and the pipeline, made by the first call that turns it on.
-    gpu::ImageDesc depthDesc;
-    depthDesc.format = VK_FORMAT_D32_SFLOAT;
-    depthDesc.extent = {uint32_t(width_), uint32_t(height_), 1};
-    depthDesc.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-    depthDesc.name = "surface raster depth";
-    splatDepth_ = gpu::Image(context_, depthDesc);
-    surfaceRasterPipeline_ = gpu::DepthPipeline(context_, {spirv_surface_raster,
-                                                           {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                                                           0,
-                                                           VK_COMPARE_OP_GREATER,
-                                                           "surface raster"});
-    splatDepthTarget_ = gpu::DepthTarget(context_, surfaceRasterPipeline_, splatDepth_);
-    for (auto& bound : sets_) bound.set.bind(20, splatDepth_);
-}
-
-void Renderer::setTileQueue(bool queue)
-{
-    bool was = tileQueueOn();
-    tileQueue_ = queue ? 1 : 0;
-    if (tileQueueOn() != was) buildBeamPipelines(beamProof_); // the beam pass fills the queue or not
-}
-
-void Renderer::setBeamProof(const BeamProof& proof)
-{
-    require(proof.refineCells >= 0 && proof.stretchRounds >= 0, "render: beam proof counts must be >= 0");
-    require(proof.segments >= 1 && proof.segments <= 64 && (proof.segments & (proof.segments - 1)) == 0,
-            "render: beam segments must be a power of two in 1..64");
-    beamProofSet_ = true;
-    buildBeamPipelines(proof);
-}
-
-void Renderer::buildBeamPipelines(const BeamProof& proof)
-{
-    beamProof_ = proof;
-    for (uint32_t collect : {0u, 1u})
-        beam_[collect] = gpu::ComputePipeline(context_, {spirv_beam,
-                                                         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
-                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                                                         0,
-                                                         "beam",
-                                                         {collect, uint32_t(proof.segments), uint32_t(proof.refineCells),
-                                                          uint32_t(proof.stretchRounds), tileQueueOn() ? 1u : 0u}});
 }
 
 Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* entities)
@@ -400,30 +292,36 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
     bound.volume = volume;
     bound.entities = entitySerial;
     bound.set = gpu::DescriptorSet(context_, raycast_);
-    bound.set.bind(0, world.current()).bind(1, world.octreeCounts()).bind(2, params_).bind(3, world.palette())
-        .bind(4, color_).bind(5, depth_).bind(6, heat_).bind(12, beams_)
-        .bind(13, world.current()).bind(15, world.occupancyWords());
-    if (entities)
-        bound.set.bind(7, entities->records()).bind(8, entities->bvhNodes()).bind(9, entities->bvhEntities())
-            .bind(10, entities->voxels()).bind(11, entities->counts());
-    else
-        for (uint32_t b = 7; b <= 11; ++b) bound.set.bind(b, noEntities_);
-    bound.set.bind(17, mirrorRecords_.handle() != VK_NULL_HANDLE ? mirrorRecords_ : noEntities_);
-    bound.set.bind(18, tileQueueBuffer_);
-    bound.set.bind(19, tileStarts_).bind(20, splatDepth_);
+    bound.set.bind(RAYCAST_BINDING_VOLUME, world.current())
+        .bind(RAYCAST_BINDING_VOLUME_STORAGE, world.current())
+        .bind(RAYCAST_BINDING_OCTREE_COUNTS, world.octreeCounts())
+        .bind(RAYCAST_BINDING_OCCUPANCY, world.occupancyWords())
+        .bind(RAYCAST_BINDING_PARAMS, params_)
+        .bind(RAYCAST_BINDING_PALETTE, world.palette())
+        .bind(RAYCAST_BINDING_COLOR, color_)
+        .bind(RAYCAST_BINDING_DEPTH, depth_)
+        .bind(RAYCAST_BINDING_HEAT, heat_)
+        .bind(RAYCAST_BINDING_BEAMS, beams_)
+        .bind(RAYCAST_BINDING_MIRROR_RECORDS, mirrorRecords_.handle() != VK_NULL_HANDLE ? mirrorRecords_ : noEntities_)
+        .bind(RAYCAST_BINDING_TILE_QUEUE, tileQueueBuffer_)
+        .bind(RAYCAST_BINDING_TILE_STARTS, tileStarts_);
+    bound.set.bind(RAYCAST_BINDING_ENTITY_RECORDS, entities ? entities->records() : noEntities_)
+        .bind(RAYCAST_BINDING_BVH_NODES, entities ? entities->bvhNodes() : noEntities_)
+        .bind(RAYCAST_BINDING_BVH_ENTITIES, entities ? entities->bvhEntities() : noEntities_)
+        .bind(RAYCAST_BINDING_ENTITY_VOXELS, entities ? entities->voxels() : noEntities_)
+        .bind(RAYCAST_BINDING_ENTITY_COUNTS, entities ? entities->counts() : noEntities_);
     glm::ivec3 splatWordDims = world.occupancyLayout().wordDims(0);
     // The list packs a word's coordinates into 10 bits each (voxel_types.h): 16,384 voxels a side.
     require(glm::all(glm::lessThanEqual(splatWordDims, glm::ivec3(1024))), "render: world wider than 16384 voxels for the surface splat's word list");
     // The list's coordinates for every word of the world, the surface boxes (32 uints a word) for the
     // first splatBoxWords listed words; the later ones splat their occupied cells whole.
     size_t splatWordCount = size_t(splatWordDims.x) * size_t(splatWordDims.y) * size_t(splatWordDims.z);
-    bound.splatBoxWords = splatBoxWordsSetting_ > 0 ? std::min(splatWordCount, splatBoxWordsSetting_)
+    bound.splatBoxWords = policy_.splatBoxWords > 0 ? std::min(splatWordCount, policy_.splatBoxWords)
                                                     : std::min(splatWordCount, std::max(kSplatBoxWordsAtLeast, splatWordCount / 4));
     bound.splatWords = gpu::Buffer(context_, {(SPLAT_WORDS_FIRST + splatWordCount + 32 * bound.splatBoxWords) * sizeof(uint32_t),
                                               VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                               gpu::MemoryUsage::DeviceLocal, "surface splat words"});
-    bound.set.bind(21, bound.splatWords);
     bound.splatSet = gpu::DescriptorSet(context_, splat_);
     bound.splatSet.bind(0, params_).bind(1, world.occupancyWords()).bind(2, tileStarts_).bind(3, bound.splatWords).bind(4, world.current()).bind(5, world.octreeCounts());
 
@@ -442,17 +340,17 @@ Renderer::BoundSet& Renderer::setsFor(GpuWorld& world, const GpuEntityPool* enti
         .bind(4, bound.pyramidBits);
 
     // The sun height map, sized for any sun direction at the current texel edge.
-    int texels = sunMapTexel_ > 0.0f ? sunMapMaxTexels(world.size(), sunMapTexel_) : 1;
+    int texels = policy_.sunMapTexel > 0.0f ? sunMapMaxTexels(world.size(), policy_.sunMapTexel) : 1;
     bound.sunHeights = gpu::Buffer(context_, {size_t(texels) * size_t(texels) * sizeof(uint32_t)});
-    bound.set.bind(16, bound.sunHeights);
+    bound.set.bind(RAYCAST_BINDING_SUN_HEIGHTS, bound.sunHeights);
     bound.sunSet = gpu::DescriptorSet(context_, sunFull_);
     bound.sunSet.bind(0, world.current()).bind(1, params_).bind(2, world.occupancyWords()).bind(3, bound.buildScratch).bind(4, bound.sunHeights);
 
     // Entity lists: the beam tiles' (sized for the finest, one raycast tile each), then the sun grid's.
-    int sunCells = entities && sunMapTexel_ > 0.0f ? (texels + SUN_CELL_TEXELS - 1) / SUN_CELL_TEXELS : 0;
+    int sunCells = entities && policy_.sunMapTexel > 0.0f ? (texels + SUN_CELL_TEXELS - 1) / SUN_CELL_TEXELS : 0;
     bound.sunListsFirst = tileCount_ * TILE_LIST_INTS;
     bound.sceneLists = gpu::Buffer(context_, {(size_t(bound.sunListsFirst) + size_t(sunCells) * size_t(sunCells) * SUN_LIST_INTS) * sizeof(int32_t)});
-    bound.set.bind(14, bound.sceneLists);
+    bound.set.bind(RAYCAST_BINDING_TILE_ENTITIES, bound.sceneLists);
     if (entities) {
         bound.sunEntitySet = gpu::DescriptorSet(context_, sunEntities_);
         bound.sunEntitySet.bind(0, params_).bind(1, entities->records()).bind(2, entities->bvhEntities()).bind(3, bound.sceneLists);
@@ -490,26 +388,24 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     params.sunDirection = glm::vec4(glm::normalize(settings.sunDirection), 0.0f);
     params.skyColor = glm::vec4(0.38f, 0.58f, 0.86f, settings.ambient);
     bool hasEntities = entities && entities->entityCount() > 0;
-    StartPasses startPasses = settings.useOctree && settings.beam
-                                  ? chooseStartPasses(onCpuDevice(), size_t(width_) * size_t(height_), hasEntities, surfaceSplat_, tileQueueOn())
-                                  : StartPasses{};
-    bool splat = startPasses.splat, beam = startPasses.beam;
+    StartPasses passes = settings.useOctree && settings.beam ? startPasses(policy_, hasEntities) : StartPasses{};
+    bool splat = passes.splat, beam = passes.beam;
     int flags = (settings.useOctree ? RENDER_FLAG_OCTREE : 0) | (settings.shadows ? RENDER_FLAG_SHADOWS : 0) | (beam ? RENDER_FLAG_BEAM : 0) |
                 (splat ? RENDER_FLAG_SPLAT : 0);
     params.image = glm::ivec4(width_, height_, flags, std::clamp(settings.reflections, 0, 8));
     params.entities = entities ? glm::ivec4(int(entities->entityCount()), int(entities->bvhNodeCount()), -1, 0) : glm::ivec4(0, 0, -1, 0);
-    int beamScale = beamTileScale();
+    int beamScale = policy_.beamTileScale;
     int beamTilesX = (width_ + RAYCAST_GROUP_X * beamScale - 1) / (RAYCAST_GROUP_X * beamScale);
     int beamTilesY = (height_ + RAYCAST_GROUP_Y * beamScale - 1) / (RAYCAST_GROUP_Y * beamScale);
     params.beam = glm::ivec4(beamScale, beamTilesX, beamTilesY, 0);
-    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, splatNearEnd_, 0, splat && splatForm() == 2 ? splatBinCapacity_ : 0);
+    params.splat = glm::ivec4(splat ? splatLevelCount_ : 0, splatNearEnd_, 0, 0);
     for (int level = 0; level < splatLevelCount_; ++level) params.splatLevels[level] = splatLevels_[level];
     params.octree = world.octreeInfo();
     params.occupancy = world.occupancyInfo();
     // Shadow rays stop above the world's highest point in their sun height map texel (octree mode).
-    bool sunMap = settings.useOctree && settings.shadows && sunMapTexel_ > 0.0f;
+    bool sunMap = settings.useOctree && settings.shadows && policy_.sunMapTexel > 0.0f;
     if (sunMap) {
-        SunMapFrame frame = sunMapFrame(world.size(), params.sunDirection, sunMapTexel_);
+        SunMapFrame frame = sunMapFrame(world.size(), params.sunDirection, policy_.sunMapTexel);
         params.sunAxisU = frame.axisU;
         params.sunAxisV = frame.axisV;
         params.sunMap = glm::ivec4(frame.texels, 0, 0);
@@ -547,7 +443,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         // The splat's list of words with a surface voxel, with their boxes; the previous frame's splat read it.
         sets.splatWordsVersion = world.version();
         lastRebuilt_ = true;
-        const uint32_t header[SPLAT_WORDS_FIRST] = {0u, 1u, 1u, 0u, SPLAT_RASTER_VERTICES, 0u, 0u, 0u};
+        const uint32_t header[SPLAT_WORDS_FIRST] = {0u, 1u, 1u, 0u};
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
                              nullptr, 0, nullptr, 0, nullptr);
         vkCmdUpdateBuffer(cmd, sets.splatWords.handle(), 0, sizeof(header), header);
@@ -585,29 +481,17 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     timestamps_.write(cmd, 6);
     if (splat) {
-        // Every tile starts at +inf, the near end and the levels written at 0 and every bin empty
-        // (~0); the previous frame's raycast read them, so the clear waits for it. The raster keeps
-        // its bounds in its depth image, cleared by its pass.
+        // Every tile starts at +inf, the near end and the levels written at 0; the previous frame's
+        // raycast read them, so the clear waits for it.
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 0, nullptr);
-        if (!surfaceRaster_) vkCmdFillBuffer(cmd, tileStarts_.handle(), 0, VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 0x7f800000u);
+        vkCmdFillBuffer(cmd, tileStarts_.handle(), 0, VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 0x7f800000u);
         vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatNearEnd_) * sizeof(uint32_t), 2 * sizeof(uint32_t), 0u);
-        if (params.splat.w > 0) vkCmdFillBuffer(cmd, tileStarts_.handle(), VkDeviceSize(splatBinsFirst()) * sizeof(uint32_t), VK_WHOLE_SIZE, ~0u);
         gpu::computeBarrier(cmd);
-        if (surfaceRaster_) {
-            if (sets.rasterSet.handle() == VK_NULL_HANDLE) {
-                sets.rasterSet = gpu::DescriptorSet(context_, surfaceRasterPipeline_);
-                sets.rasterSet.bind(0, params_).bind(1, sets.splatWords).bind(2, world.occupancyWords());
-            }
-            // The listed words' surface boxes, drawn (an instance per word, the count the list pass left).
-            surfaceRasterPipeline_.begin(cmd, splatDepthTarget_, 0.0f, sets.rasterSet.handle());
-            vkCmdDrawIndirect(cmd, sets.splatWords.handle(), 4 * sizeof(uint32_t), 1, 0);
-            vkCmdEndRenderPass(cmd);
-        } else {
-            splat_.bind(cmd, sets.splatSet.handle());
-            const glm::ivec4 noNearWords(0);
-            splat_.pushConstants(cmd, &noNearWords, sizeof(noNearWords));
-            vkCmdDispatchIndirect(cmd, sets.splatWords.handle(), 0);
-        }
+        // The listed words, an indirect dispatch of the count the list pass left.
+        splat_.bind(cmd, sets.splatSet.handle());
+        const glm::ivec4 noNearWords(0);
+        splat_.pushConstants(cmd, &noNearWords, sizeof(noNearWords));
+        vkCmdDispatchIndirect(cmd, sets.splatWords.handle(), 0);
         // The words whose cells may be near the camera (surface_splat.comp), for the near end: within
         // the near distance of it, plus the margins and a voxel for rounding.
         glm::vec3 right(params.cameraRight), up(params.cameraUp), eye(params.cameraPosition);
@@ -626,7 +510,7 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
         }
         gpu::computeBarrier(cmd);
     }
-    bool queued = beam && tileQueueOn();
+    bool queued = beam && policy_.tileQueue;
     lastQueued_ = queued;
     if (queued) {
         // Empty queues: dispatches of zero tiles, one workgroup high and deep. The previous frame's
@@ -639,20 +523,20 @@ void Renderer::record(VkCommandBuffer cmd, GpuWorld& world, const GpuEntityPool*
     }
     if (beam) {
         beam_[hasEntities ? 1 : 0].bind(cmd, sets.beamSet.handle());
-        uint32_t tilesPerGroup = 64u / uint32_t(beamProof_.segments);
+        uint32_t tilesPerGroup = 64u / uint32_t(policy_.beamProof.segments);
         vkCmdDispatch(cmd, (uint32_t(beamTilesX * beamTilesY) + tilesPerGroup - 1) / tilesPerGroup, 1, 1);
         if (queued)
             gpu::indirectBarrier(cmd);
         else
             gpu::computeBarrier(cmd);
     }
-    timestamps_.write(cmd, 3, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT); // after the raster's draw too
+    timestamps_.write(cmd, 3);
     lastStartPassesRan_ = beam || splat;
-    bool deferred = deferMirrors(params.image.w, hasEntities ? entities->entityCount() : 0u);
+    bool deferred = defersMirrors(policy_, params.image.w, hasEntities ? entities->entityCount() : 0u);
     if (deferred && mirrorRecords_.handle() == VK_NULL_HANDLE) {
         // Allocated by the first frame that needs them; every set made before gets them too.
         mirrorRecords_ = gpu::Buffer(context_, {size_t(width_) * size_t(height_) * 4 * sizeof(uint32_t)});
-        for (auto& bound : sets_) bound.set.bind(17, mirrorRecords_);
+        for (auto& bound : sets_) bound.set.bind(RAYCAST_BINDING_MIRROR_RECORDS, mirrorRecords_);
     }
     RaycastPass mainPass = deferred ? RaycastPass::DeferMirrors : RaycastPass::Whole;
     lastVariant_ = &raycastVariant(flags, params.image.w, hasEntities, mainPass, queued ? TileSource::QueuedTrace : TileSource::Grid);

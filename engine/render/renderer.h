@@ -1,5 +1,6 @@
-// The frame's compute passes: raycast (primary, shadow and mirror rays, depth, heat), optional
-// median filter, readbacks. Owns the per-resolution images; the world is passed in.
+// The frame's compute passes: start passes, raycast (primary, shadow and mirror rays, depth, heat),
+// optional median filter, readbacks, drawn as a RenderPolicy says (the measured choices per device
+// and image size). Owns the per-resolution images; the world is passed in.
 #pragma once
 #include <deque>
 #include <vector>
@@ -20,22 +21,114 @@ struct SunMapFrame {
 };
 SunMapFrame sunMapFrame(glm::ivec3 size, glm::vec3 sunDirection, float texel);
 
-// The start passes of an octree frame (Renderer::record): the surface splat, the beam pass, both
-// (the beam for entity lists or the tile queue) or neither.
+// How the beam pass proves where a tile's primary rays may start (beam.comp's specialization
+// constants).
+struct BeamProof {
+    int refineCells = 0;   // kRefineCells: level-0 cells its walk may prove beyond the first set one
+    int stretchRounds = 0; // kStretchRounds: rounds of parallel stretch proofs after the walk
+    int segments = 8;      // kSegments: invocations that share a tile, a power of two in 1..64
+    bool operator==(const BeamProof&) const = default;
+};
+
+// Every choice of how the renderer draws a frame that leaves the frame as it is: which start passes
+// bound the primary rays, how the shaders are compiled, which rays share a pass. The best choice
+// differs between CPU drivers (lavapipe) and GPUs and with the image size; defaultRenderPolicy gives
+// the measured ones (each field says why; the measurements are in docs/benchmark-history.md), and
+// tests set the fields to run every path on one device. Every policy gives the same image (lazy climbs
+// answer to the CPU reference rather than bit for bit: docs/architecture.md). A policy made as
+// RenderPolicy{} holds lavapipe's choices.
+struct RenderPolicy {
+    // The start passes of octree frames (RenderSettings::beam; per frame, startPasses below).
+    // The surface splat (surface_splat.comp) bounds the primary rays' starts. GPUs from 1.5 M pixels:
+    // below, its fixed cost is more than it saves. lavapipe never: the beam pass gains more there.
+    bool surfaceSplat = false;
+    // Frames without entities run the beam pass (beam.comp) for the rays' starts, or, where the
+    // splat runs too, only to fill the tile queue. lavapipe, which pays for work rather than latency,
+    // at every size; GPUs never (below 1.5 M pixels no start pass pays for itself, above the splat).
+    bool beamPass = true;
+    // Frames with entities run the beam pass, which also lists each tile's entities. lavapipe at
+    // every size; GPUs from 500 K pixels (below, it cost more than it saved).
+    bool entityBeamPass = true;
+    // The beam pass sorts the raycast tiles into traced and sky tiles (voxel_types.h), and the sky
+    // ones skip the raycast shader. lavapipe, whose masked branches make a tile of sky cost the whole
+    // shader; GPUs branch over it and measured the queue slower from 1088x720 up.
+    bool tileQueue = true;
+    // The beam pass's proof (defaultBeamProof): a GPU's pass lasts as long as its longest walk,
+    // lavapipe's as its total work.
+    BeamProof beamProof{16, 0, 1};
+    // Edge of a beam tile in raycast tiles (1..16). GPUs: about the angle of eight pixels at 1080
+    // rows (the pass costs what its tiles cost, the start it proves depends on the cone's width in
+    // voxels); lavapipe 1, as it pays for the pixels' iterations.
+    int beamTileScale = 1;
+
+    // The raycast's compiled forms (raycast.comp's specialization constants).
+    // The occupancy level table in shared memory (GPUs); lavapipe runs a workgroup barrier as a
+    // switch between coroutines, which costs more than the uniform reads it saves.
+    bool sharedLevelTable = false;
+    // Voxels read as a storage image (lavapipe: cheaper there than its texel fetches); GPUs read
+    // through the texture path.
+    bool storageVoxelReads = true;
+    // The world walk's predicated form (world_traversal.glsl; GPUs), else the indexed one (lavapipe,
+    // where the predicated form's extra work is not hidden).
+    bool predicatedWorldWalk = false;
+    // The predicated walk's lazy climbs (world_traversal.glsl): GPUs from 1.5 M pixels; below, where
+    // a frame is a wave or two of workgroups, their extra loads cost more than they save. (They
+    // answer to the CPU reference, not bit for bit to the other walks.)
+    bool lazyClimbs = false;
+    // Each eight invocations of consecutive index take a 2x4 pixel block of the tile instead of a
+    // row: lavapipe runs them as one SIMD vector, which lasts as long as its longest walk, and a
+    // compact block's walks are more alike. A GPU's warp covers the same 8x4 pixels either way.
+    bool laneBlocks = true;
+    // Frames with entities and mirror bounces trace every ray through one call of traceScene, so the
+    // BVH walk and the entity DDA are inlined once: faster on GPUs with many entities.
+    bool singleTraceSite = true;
+    // Primary rays trace their tile's entities before the world walk: in frames that unroll the
+    // bounce loop, and (measured slower there) in those through the single trace site.
+    bool entitiesFirst = true;
+    bool entitiesFirstAtSingleTraceSite = false;
+    // Frames with mirror bounces and an entity count in [min, max] trace the mirror rays in a pass of
+    // their own, so that primary and shadow rays run with the registers of a frame without mirrors.
+    // GPUs 1..4,096 (the world alone and 10,000 entities measured slower); lavapipe none (max -1,
+    // not measured).
+    int deferMirrorsMinEntities = 1;
+    int deferMirrorsMaxEntities = -1;
+
+    // Texel edge of the sun height map in voxels (0.5..64), 0: no map (shadow rays walk on to the
+    // volume's edge). 2: 4-voxel texels measured slower with shadows for little memory saved.
+    float sunMapTexel = 2.0f;
+    // Listed words the splat keeps surface boxes for (voxel_types.h); later words splat their occupied
+    // cells whole. 0: a quarter of the world's words, at least 4,096 (all of a world up to 256^3).
+    size_t splatBoxWords = 0;
+};
+
+// The measured choices for a CPU driver (lavapipe) or a GPU and an image of width x height. A pure
+// function, so tests check the GPUs' choices on any machine.
+RenderPolicy defaultRenderPolicy(bool cpuDevice, int width, int height);
+// The beam pass's proof for a device and a beam tile scale: on a GPU eight invocations share a tile,
+// the walk stops at the first set level-0 cell, and where a beam tile spans 2x2 raycast tiles or more
+// a round of eight stretch proofs follows it; lavapipe proves up to 16 more cells in its walk.
+BeamProof defaultBeamProof(bool cpuDevice, int beamTileScale);
+// Whether `context`'s device takes the CPU drivers' policy: a CPU device (lavapipe) unless the
+// environment sets VOXEL_GPU_POLICY, which makes it take the GPUs' choices, so that its heat map
+// counts the iterations of a GPU's frame (docs/benchmarks.md).
+bool cpuDevicePolicy(const gpu::Context& context);
+// The measured choices for `context`'s device: defaultRenderPolicy(cpuDevicePolicy(context), ...).
+RenderPolicy defaultRenderPolicy(const gpu::Context& context, int width, int height);
+
+// The start passes of one octree frame: the surface splat, the beam pass, both (the beam for entity
+// lists or the tile queue) or neither.
 struct StartPasses {
     bool splat = false, beam = false;
+    bool operator==(const StartPasses&) const = default;
 };
-// Which ones a frame of `pixels` runs on a CPU driver (lavapipe) or a GPU, with or without entities,
-// the splat forced on or off (forcedSplat 1, 0) or left to the device (-1), and the beam pass filling
-// the tile queue or not. A pure function, so tests check the GPUs' choices on any machine.
-StartPasses chooseStartPasses(bool cpuDevice, size_t pixels, bool entities, int forcedSplat, bool tileQueue);
-
-// Surface boxes each level-0 tile of the splat keeps by default (Renderer::setSplatBins): none, the
-// GPU measured loses more in the bins' pass than its rays gain (docs/benchmarks.md, session 18).
-constexpr int kSplatBinCapacity = 0;
+StartPasses startPasses(const RenderPolicy& policy, bool entities);
+// Whether a frame with `bounces` mirror bounces and `entityCount` entities defers its mirror rays.
+bool defersMirrors(const RenderPolicy& policy, int bounces, uint32_t entityCount);
 
 class Renderer {
 public:
+    Renderer(gpu::Context& context, int width, int height, const RenderPolicy& policy);
+    // With the device's measured choices, defaultRenderPolicy(context, width, height).
     Renderer(gpu::Context& context, int width, int height);
 
     int width() const { return width_; }
@@ -55,71 +148,8 @@ public:
 
     gpu::Image& colorImage() { return settingsMedian_ ? filtered_ : color_; }
 
-    // How the beam pass proves where a tile's primary rays may start (beam.comp): the level-0 cells
-    // its walk may prove beyond the first set one, the rounds of parallel stretch proofs after the
-    // walk, and the invocations that share a tile. Per-device and per-scale choices (defaultBeamProof),
-    // settable so tests run every combination on one device.
-    struct BeamProof {
-        int refineCells = 0;   // kRefineCells
-        int stretchRounds = 0; // kStretchRounds
-        int segments = 8;      // kSegments: 1, 2, 4, ... 64
-        bool operator==(const BeamProof&) const = default;
-    };
-    void setBeamProof(const BeamProof& proof);
-    // Edge of a beam tile in raycast tiles (0: the per-device choice, see beamTileScale), settable so
-    // tests run the GPUs' coarser tiles on lavapipe too.
-    void setBeamTileScale(int scale);
-    // Texel edge of the sun height map in voxels, 0: no map (shadow rays walk on to the volume's
-    // edge). Call between frames: the per-world maps are reallocated.
-    void setSunMapTexel(float texel);
-    float sunMapTexel() const { return sunMapTexel_; }
-    // Whether primary rays trace their tile's entities before the world (raycast.comp); settable so
-    // tests run both orders on one device.
-    void setEntitiesFirst(bool first);
-    // The world walk's form (world_traversal.glsl): predicated on GPUs, indexed on lavapipe; settable
-    // so tests run both on one device.
-    void setPredicatedWorldWalk(bool predicated);
-    // Whether the predicated world walk takes its lazy climbs (world_traversal.glsl): on GPUs from
-    // 1.5 M pixels up; settable so tests run them at any size.
-    void setLazyClimbs(bool lazy);
-    // Whether the raycast maps each eight invocations of consecutive index to a 2x4 pixel block
-    // instead of a row of the tile (raycast.comp): lavapipe's SIMD vectors; settable so tests run
-    // both mappings on one device.
-    void setLaneBlocks(bool blocks);
-    // Whether frames with entities and mirror bounces trace all rays through one call site
-    // (raycast.comp); settable so tests compare both loops.
-    void setSingleTraceSite(bool single);
-    // Whether frames with mirror bounces trace them in a pass of their own after primary and shadow
-    // rays (raycast.comp); by default GPUs do for frames with entities (see deferMirrors), settable so
-    // tests compare both on one device.
-    void setDeferredMirrors(bool deferred);
-    // Whether frames with the beam pass take their raycast tiles from a queue the beam pass fills
-    // (voxel_types.h): tiles whose cone it proved empty skip the raycast shader for a sky pass. On by
-    // default on lavapipe, whose masked branches make a tile of sky cost the whole shader; settable so
-    // tests compare both on one device.
-    void setTileQueue(bool queue);
-    // Whether octree frames bound their primary rays' starts by the surface splat (surface_splat.comp)
-    // instead of the beam pass, which then runs only for entity lists and the tile queue (its bound
-    // still applies where it is the later). On by default on GPUs from 1.5 M pixels (below, frames
-    // without entities run no start pass); settable so tests run both on one device, and the bench's
-    // --start compares them, at any size.
-    void setSurfaceSplat(bool splat);
-    // Where the splat's bound is kept: per tile of its tile pyramid (surface_splat.comp; the default),
-    // or per pixel, drawn by the rasterizer (surface_raster.vert): far fewer iterations (thesis camera,
-    // 4K: 2.86 against 4.93 per pixel), but an H200 takes 4.55 ms for the frame against 0.42: Hopper
-    // runs vertex work on two of its TPCs only (docs/benchmarks.md).
-    void setSurfaceRaster(bool raster);
-    // How many listed words keep their cells' surface boxes (0: the default, a quarter of the world's
-    // words or at least 4,096); later words splat their occupied cells whole. For worlds bound after
-    // the call; tests set it low to run that fallback.
-    void setSplatBoxWords(size_t words) { splatBoxWordsSetting_ = words; }
-    // How many of its nearest surface boxes each level-0 tile of the splat keeps (voxel_types.h's
-    // bins), whose exact entries bound its rays' starts besides the tile's bound; 0: the tile's bound
-    // alone, as on a device without 64-bit buffer atomics (0..SPLAT_MAX_BIN_CAPACITY). The per-pixel
-    // bound of the raster in compute: thesis camera at 4K, 2.97 iterations per pixel with 8 boxes
-    // against the tiles' 4.93, but on an H200 0.57 ms against 0.42 (the bins' pass 0.21 ms against
-    // 0.04), so off by default. The bins take capacity / 4 bytes a pixel.
-    void setSplatBins(int capacity);
+    // The choices it was made with.
+    const RenderPolicy& policy() const { return policy_; }
     // The last frame's queue: how many raycast tiles it traced and how many it filled as sky; {0, 0}
     // for a frame without one. (Reads the GPU's queue back.)
     glm::uvec2 readTileQueueCounts() const;
@@ -143,7 +173,7 @@ private:
     gpu::Buffer noEntities_; // bound to the entity slots when a frame has no entity pool
     gpu::Buffer beams_;        // BeamStart per beam tile (sized for the finest, one raycast tile each)
     int tileCount_ = 0;        // raycast tiles: the most beam tiles a frame has
-    // Raycast pipeline variants by (flags, bounces, entities present), built on first use.
+    // Raycast pipeline variants by (flags, bounces, entities present, pass, tiles), built on first use.
     struct RaycastVariant {
         uint32_t key;
         gpu::ComputePipeline pipeline;
@@ -153,47 +183,14 @@ private:
     // Where a pass takes its tiles: the whole grid, or the tile queue's trace or sky tiles (kTileQueue).
     enum class TileSource : uint32_t { Grid, QueuedTrace, QueuedSky };
     gpu::ComputePipeline& raycastVariant(int flags, int bounces, bool entities, RaycastPass pass, TileSource tiles);
-    bool tileQueueOn() const { return tileQueue_ >= 0 ? tileQueue_ != 0 : onCpuDevice(); }
-    bool deferMirrors(int bounces, uint32_t entityCount) const;
-    BeamProof beamProof_;
-    bool beamProofSet_ = false; // by setBeamProof; otherwise the per-device and per-scale default
-    BeamProof defaultBeamProof() const;
-    void buildBeamPipelines(const BeamProof& proof);
-    int beamTileScale() const;
-    int beamTileScaleSetting_ = 0;
-    int predicatedWorldWalk_ = -1; // -1: the per-device choice
-    int lazyClimbs_ = -1;          // -1: the per-device and per-size choice
-    int laneBlocks_ = -1;          // -1: the per-device choice
-    float sunMapTexel_ = 2.0f;
-    int entitiesFirst_ = -1;      // -1: the default
-    int singleTraceSite_ = -1;    // -1: the default
-    int deferredMirrors_ = -1;    // -1: the per-device choice
-    int tileQueue_ = -1;          // -1: the per-device choice
-    int surfaceSplat_ = -1;       // -1: the per-device choice
-    bool surfaceRaster_ = false;  // the splat's bound per pixel from the surface raster, else per tile
-    size_t splatBoxWordsSetting_ = 0; // 0: the default
-    int splatBinCapacity_ = kSplatBinCapacity;
+    RenderPolicy policy_;
     // The surface splat's tile pyramid (voxel_types.h) for this image size, and its tiles.
     glm::ivec4 splatLevels_[SPLAT_MAX_LEVELS] = {};
     int splatLevelCount_ = 0;
     int splatNearEnd_ = 0; // tileStarts_ index of the near end (voxel_types.h)
     gpu::Buffer tileStarts_;
-    void makeTileStarts(); // for the image size and bin capacity
-    size_t splatBinsFirst() const { return size_t(SPLAT_BINS_FIRST(splatNearEnd_)); } // in uints
-    // raycast.comp's kSplatForm: 0 tiles, 1 the raster, 2 tiles and bins.
-    uint32_t splatForm() const { return surfaceRaster_ ? 1u : splatBinCapacity_ > 0 && context_.bufferInt64Atomics() ? 2u : 0u; }
-    // The surface raster (surface_raster.vert): its reversed depth image (a texel until the raster is
-    // turned on) and what draws into it.
-    gpu::Image splatDepth_;
-    gpu::DepthPipeline surfaceRasterPipeline_;
-    gpu::DepthTarget splatDepthTarget_;
     gpu::Buffer tileQueueBuffer_; // the tile queue (voxel_types.h), sized for every raycast tile
     gpu::Buffer mirrorRecords_;   // a MirrorRecord per pixel, allocated by the first frame deferring mirrors
-    // lavapipe and other CPU drivers: the per-device choices in raycast.comp and the beam pass.
-    // VOXEL_GPU_POLICY=1 makes a CPU driver take the GPUs' choices, so that lavapipe counts the
-    // iterations a GPU's frame takes (docs/benchmarks.md).
-    bool onCpuDevice() const { return cpuDevice_; }
-    bool cpuDevice_ = false;
     std::deque<RaycastVariant> variants_; // a deque: lastVariant_ points into it while variants are added
     gpu::ComputePipeline raycast_, median_, splatList_, splat_, splatNear_, beamOccupancy_, beamDilation_, sunFull_, sunHeights_, sunEntities_;
     gpu::ComputePipeline beam_[2]; // without, with the per-tile entity lists
@@ -205,7 +202,7 @@ private:
         const gpu::Image* volume = nullptr; // which of the world's two images is current
         uint64_t entities = 0;              // 0: no pool
         uint64_t lastUsed = 0;              // setUses_ when a frame last took it
-        gpu::DescriptorSet set, beamSet, pyramidSet, splatSet, rasterSet;
+        gpu::DescriptorSet set, beamSet, pyramidSet, splatSet;
         // The beam pass's dilated bit pyramid of this world (BeamPyramid in voxel_types.h).
         gpu::BeamPyramid pyramid{};
         gpu::Buffer pyramidInfo, pyramidBits;
@@ -220,12 +217,12 @@ private:
         gpu::Buffer sunHeights;
         gpu::DescriptorSet sunSet;
         uint64_t sunVersion = 0;
+        glm::vec3 sunDirection{0.0f};
         // The surface splat's words with a surface voxel and their surface boxes (voxel_types.h), and
         // the version they are of.
         gpu::Buffer splatWords;
         size_t splatBoxWords = 0; // listed words with room for their surface boxes
         uint64_t splatWordsVersion = 0;
-        glm::vec3 sunDirection{0.0f}; // (a new texel edge drops the sets, see setSunMapTexel)
     };
     std::vector<BoundSet> sets_;
     static constexpr size_t kMaxBoundSets = 8; // two per world (its current image alternates) and pool

@@ -54,7 +54,7 @@
 #define TILE_LIST_INTS 64
 #define SUN_LIST_CAPACITY 15
 #define SUN_LIST_INTS 16
-/* Tile queue (Renderer::setTileQueue): the beam pass sorts the frame's raycast tiles into those whose
+/* Tile queue (RenderPolicy::tileQueue): the beam pass sorts the frame's raycast tiles into those whose
  * primary rays may meet something, which the raycast pass traces, and those it proved see only sky,
  * which the sky pass fills, both dispatched from the queue. uint 0-2: the trace pass's
  * VkDispatchIndirectCommand (x: its tile count), 3-5: the sky pass's, 6-7 unused; from
@@ -75,21 +75,9 @@
  * tileStarts[splat.y] holds the near end (float bits, atomicMax, 0: none): how far the boxes of the
  * occupied cells next to the camera reach, cells that write no bound; rays walk from the camera to
  * it before they jump to their bound. tileStarts[splat.y + 1] holds the levels the splat wrote (bit k:
- * level k, atomicOr): a ray reads only those. Then the bins (splat.w > 0): from the first even index
- * after that (SPLAT_BINS_FIRST), splat.w = Renderer::setSplatBins's capacity
- * (at most SPLAT_MAX_BIN_CAPACITY) 64-bit slots per level-0 tile, in the tiles' order, each the
- * key of one surface box, ~0 where empty:
- *
- *   bit   63..32                                  31..6          5..0
- *         its distance from the camera (float)    listed slot    cell (x + 4 y + 16 z)
- *
- * A box that writes at level 0 goes into its tiles' bins (atomicMin down the slots, the larger key
- * going on), so each bin holds its tile's nearest boxes in ascending order whatever order they came
- * in; a box that passes the last slot writes its distance into the tile. A ray's bound is then also
- * no more than its exact entry into every box its tile's bin holds. */
+ * level k, atomicOr): a ray reads only those. */
 /* The surface splat's work list (rebuilt when the voxels change), for a world of W level-0 words:
- * uint 0 = the number of words with a surface voxel, 1 = 2 = 1 (an indirect dispatch), 3 unused,
- * 4-7 the surface raster's indirect draw (SPLAT_RASTER_VERTICES vertices, an instance per word); from
+ * uint 0 = the number of words with a surface voxel, 1 = 2 = 1 (an indirect dispatch), 3 unused; from
  * SPLAT_WORDS_FIRST one uint per such word, its coordinates x | y << 10 | z << 20; from
  * SPLAT_WORDS_FIRST + W, 32 uints per listed word in list order for the first B = splat.z of them
  * (RenderParams; later words splat their occupied cells whole), its 64 cells' surface boxes (the
@@ -100,8 +88,7 @@
  *         0        present   hi.z    hi.y  hi.x   lo.z  lo.y  lo.x     (voxels within the cell, 0..3)
  *
  * 0: no surface voxel. Words near the camera go to a second dispatch each frame for the near end. */
-#define SPLAT_WORDS_FIRST 8
-#define SPLAT_RASTER_VERTICES 1152 /* 64 cells, 3 faces of 2 triangles each */
+#define SPLAT_WORDS_FIRST 4
 #define SPLAT_BOX_PRESENT 4096u
 #define SPLAT_NEAR_DEPTH 0.5 /* voxels: the clip plane's depth in front of the camera */
 #define SPLAT_MARGIN 0.02    /* voxels: a cell box's growth, well above the walk's rounding in any world size */
@@ -109,8 +96,6 @@
 #define SPLAT_TILE_SHIFT_Y 2
 #define SPLAT_LEVEL_SPAN 16
 #define SPLAT_MAX_LEVELS 12
-#define SPLAT_MAX_BIN_CAPACITY 16 /* surface boxes a level-0 tile may list for its rays' exact entries */
-#define SPLAT_BINS_FIRST(nearEnd) (((nearEnd) + 3) & ~1) /* tileStarts index of the first bin: 8-byte aligned, after the levels written */
 #define SPLAT_LEVEL_SHIFT 1
 #define SUN_CELL_TEXELS 4               /* sun height map texels per side of a sun grid cell (shadow rays' entity lists) */
 
@@ -222,7 +207,7 @@ struct RenderParams {
     vec4 sunAxisU;                      /* sun height map texel of p: (dot(p, U.xyz) + U.w, dot(p, V.xyz) + V.w), floored */
     vec4 sunAxisV;
     ivec4 sunMap;                       /* x, y: texels per row, column (0: no map this frame); z, w: sun grid cells per row, column */
-    ivec4 splat;                        /* x: surface splat tile levels (0: no splat this frame), y: the near end's index, z: listed words with surface boxes */
+    ivec4 splat;                        /* x: surface splat tile levels (0: no splat this frame), y: the near end's index, z: listed words with surface boxes, w unused */
     ivec4 splatLevels[SPLAT_MAX_LEVELS]; /* xy: tiles per row, column of level k; z: its first tile */
 };
 
