@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh
+bash scripts/build.sh -DVOXEL_BUILD_GAME=ON
 mkdir -p out
 if [[ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]]; then
   ./build/voxel-sandbox --scene scenes/thesis.json

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh
+bash scripts/build.sh -DVOXEL_BUILD_GAME=ON
 export VOXEL_VALIDATION=1
 
 # The package as an outside project sees it: install, build examples/headless against the installed
