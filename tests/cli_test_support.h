@@ -20,15 +20,18 @@ inline std::string readText(const std::filesystem::path& path)
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-// Runs `voxel ARGS` in `dir` (relative paths in args are relative to it); stdout and stderr are
-// kept in files there while it runs.
-inline ToolRun runTool(const std::string& args, const std::filesystem::path& dir)
+// Runs `PROGRAM ARGS` in `dir` (relative paths in args are relative to it) with the validation layer
+// on; stdout and stderr are kept in files there while it runs.
+inline ToolRun runProgram(const std::string& program, const std::string& args, const std::filesystem::path& dir)
 {
     const std::filesystem::path outFile = dir / "stdout.txt", errFile = dir / "stderr.txt";
     const std::string command =
-        "cd '" + dir.string() + "' && VOXEL_VALIDATION=1 " + VOXEL_TOOL_PATH + " " + args + " >'" + outFile.string() + "' 2>'" + errFile.string() + "'";
+        "cd '" + dir.string() + "' && VOXEL_VALIDATION=1 " + program + " " + args + " >'" + outFile.string() + "' 2>'" + errFile.string() + "'";
     const int status = std::system(command.c_str());
     return {status, readText(outFile), readText(errFile)};
 }
+
+// Runs `voxel ARGS` in `dir`, as runProgram.
+inline ToolRun runTool(const std::string& args, const std::filesystem::path& dir) { return runProgram(VOXEL_TOOL_PATH, args, dir); }
 
 } // namespace voxel::test

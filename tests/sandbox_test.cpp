@@ -20,12 +20,7 @@ namespace fs = std::filesystem;
 
 #ifdef VOXEL_SANDBOX_PATH
 
-test::ToolRun runSandbox(const std::string& args, const fs::path& dir)
-{
-    const std::string command = "cd '" + dir.string() + "' && VOXEL_VALIDATION=1 " + VOXEL_SANDBOX_PATH + " " + args + " >stdout.txt 2>stderr.txt";
-    const int status = std::system(command.c_str());
-    return {status, test::readText(dir / "stdout.txt"), test::readText(dir / "stderr.txt")};
-}
+test::ToolRun runSandbox(const std::string& args, const fs::path& dir) { return test::runProgram(VOXEL_SANDBOX_PATH, args, dir); }
 
 class Sandbox : public ::testing::Test {
 protected:

@@ -104,8 +104,8 @@ double median(std::vector<double> v)
 // Renders warm-up frames (the callable returns a frame's GPU milliseconds) for at least 200 ms of
 // wall time and until the GPU's speed has settled: after seconds of CPU work (generating the world,
 // filling a large entity pool, compiling a pipeline variant) a GPU's clock has dropped, and a few
-// frames are too short for it to ramp up again (seen on H100s and H200s, whose first rows then ran at
-// the idle clock: docs/benchmark-history.md). Settled: the median of the last eight frames
+// frames are too short for it to ramp up again (seen on the GPU machines, whose first rows then ran
+// at the idle clock: docs/benchmark-history.md). Settled: the median of the last eight frames
 // within 3% of the eight before; at most 3 s.
 template <class Frame>
 void warmUp(Frame&& frame)
